@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(voiceface VERSION 0.1.0 DESCRIPTION "Speech to talking cartoon face video" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VOICEFACE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(VOICEFACE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+# Warnings for our own targets only; third-party headers are included as SYSTEM.
+function(voiceface_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+endfunction()
+
+# ---- third-party dependencies (all Debian 12 packages, see .ci/install-deps) ----
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET
+  libavformat libavcodec libavutil libswresample libswscale)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+# pkg-config rather than OpenImageIOConfig.cmake: Debian's config insists on the
+# command-line tools (openimageio-tools) being installed, which we do not need.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(Torch REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# ---- the pipeline, one library per stage; lower stages never include higher ones ----
+add_subdirectory(src/common)     # errors, rational time, progress, atomic output files
+add_subdirectory(src/audio)      # AudioClip: decode any file, resample for analysis
+add_subdirectory(src/track)      # AuTrack: OpenFace CSV read/write, gaps, retiming
+add_subdirectory(render)         # AuTrack frame -> cartoon face image (OpenCV only)
+add_subdirectory(src/mux)        # frames + AudioClip -> MP4 (H.264 + AAC)
+add_subdirectory(src/features)   # AudioClip -> Karras autocorrelation features
+add_subdirectory(src/model)      # networks, model file, AudioClip -> AuTrack predictor
+add_subdirectory(src/train)      # data sets, losses, trainer, evaluation metrics
+add_subdirectory(src/pipeline)   # render / make / compare jobs over the stages above
+add_subdirectory(src/cli)        # the voiceface executable
+
+if(VOICEFACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

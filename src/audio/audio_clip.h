@@ -1,0 +1,27 @@
+#pragma once
+// AudioClip: a whole decoded audio file, kept at its own sample rate and channel count so
+// that the muxer can encode the original sound, untouched but for the float conversion.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace voiceface {
+
+struct AudioClip {
+  std::string source;          // the file it came from, for messages
+  int sample_rate = 0;         // Hz, as in the file
+  int channels = 0;            // as in the file
+  std::vector<float> samples;  // interleaved, frames * channels, nominally in [-1, 1]
+
+  std::int64_t frames() const { return channels > 0 ? static_cast<std::int64_t>(samples.size()) / channels : 0; }
+  double duration_seconds() const { return sample_rate > 0 ? static_cast<double>(frames()) / sample_rate : 0.0; }
+};
+
+// The signal the model listens to: mono, 16 kHz, float.
+struct AnalysisSignal {
+  static constexpr int kSampleRate = 16000;
+  std::vector<float> samples;
+  double duration_seconds() const { return static_cast<double>(samples.size()) / kSampleRate; }
+};
+
+}  // namespace voiceface

@@ -1,0 +1,101 @@
+#include "support/test_support.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+extern char** environ;
+
+namespace voiceface::testing {
+namespace fs = std::filesystem;
+
+fs::path data_dir() {
+  if (const char* env = std::getenv("VOICEFACE_DATA"); env && *env) return fs::path(env);
+  return fs::weakly_canonical(fs::path(VOICEFACE_TEST_DATA));
+}
+fs::path ravdess_dir() { return data_dir() / "ravdess"; }
+fs::path source_dir() { return fs::path(VOICEFACE_SOURCE_DIR); }
+fs::path binary_dir() { return fs::path(VOICEFACE_BINARY_DIR); }
+
+std::vector<RavdessTake> ravdess_takes() {
+  const fs::path manifest = ravdess_dir() / "MANIFEST.csv";
+  std::ifstream in(manifest);
+  if (!in) throw std::runtime_error("cannot read " + manifest.string());
+  std::vector<RavdessTake> takes;
+  std::string line;
+  std::getline(in, line);  // header: audio,labels,frames
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::stringstream fields(line);
+    std::string audio, labels, frames;
+    std::getline(fields, audio, ',');
+    std::getline(fields, labels, ',');
+    std::getline(fields, frames, ',');
+    takes.push_back({ravdess_dir() / audio, ravdess_dir() / labels, std::stoi(frames)});
+  }
+  return takes;
+}
+
+ScratchDir::ScratchDir() {
+  std::random_device rd;
+  path_ = fs::temp_directory_path() / ("voiceface-test-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
+  fs::create_directories(path_);
+}
+ScratchDir::~ScratchDir() {
+  std::error_code ec;
+  fs::permissions(path_, fs::perms::owner_all, fs::perm_options::add, ec);
+  fs::remove_all(path_, ec);
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+RunResult run_program(const std::string& program, const std::vector<std::string>& args) {
+  ScratchDir io;
+  const fs::path out_file = io / "stdout", err_file = io / "stderr";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(program.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::runtime_error("cannot start " + program);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  RunResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  result.out = slurp(out_file);
+  result.err = slurp(err_file);
+  return result;
+}
+
+RunResult run_voiceface(const std::vector<std::string>& args) {
+  return run_program((binary_dir() / "voiceface").string(), args);
+}
+
+}  // namespace voiceface::testing
