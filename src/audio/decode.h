@@ -1,0 +1,45 @@
+#pragma once
+// Reading any audio file into an AudioClip, at the file's own sample rate and channel count.
+//
+// Which decoder reads a file is decided by its first bytes, not by its name:
+//  - WAV (RIFF/RIFX/RF64), FLAC, Ogg and AIFF go to libsndfile, the reference reader for
+//    those containers. If libsndfile cannot decode one (say, a WAV carrying MP3 or an Ogg
+//    carrying Speex), FFmpeg gets a try; if FFmpeg cannot either, libsndfile's explanation
+//    is the one reported, since it describes the container the file claims to be.
+//  - Everything else (MP3, M4A/AAC, the audio track of an MP4/MKV/MOV video, Opus, ...) goes
+//    to libavformat/libavcodec. The best audio stream is picked (av_find_best_stream), its
+//    samples converted to interleaved float with libswresample, rate and channels kept.
+//    Timestamps are not used to pad: the clip is the stream's decoded samples, start to
+//    end, after the decoder has dropped the codec's priming samples (MP3's LAME header and
+//    MP4's edit list say how many).
+//
+// Damaged files, the policy:
+//  - A file cut inside its header (before the first sample) is an InputError.
+//  - A WAV cut inside its data gives the samples that are present: the length the header
+//    declares is not trusted. This is libsndfile's behaviour and FFmpeg's; it keeps audio
+//    written by streaming tools (which leave the length field 0 or 0xFFFFFFFF) readable.
+//    A cut in the middle of a frame drops that partial frame.
+//  - Compressed streams with damaged packets in the middle keep the packets that decode;
+//    the damaged ones are skipped, as the ffmpeg tool does.
+//  - A file with no samples at all (an empty data chunk, a stream that decodes to nothing)
+//    is an InputError: nothing downstream can render or analyse zero seconds.
+//
+// Every failure is a voiceface::InputError whose message is "<path>: <problem>", e.g.
+// "take.wav: corrupt or truncated header (libsndfile: Error in WAV file. No 'data' chunk
+// marker.)". decode_audio may be called from several threads at once.
+// libav's own logging is turned off for the whole process on first use (av_log is global),
+// so that decoding never prints to stderr; the problems go into the exception instead.
+#include <filesystem>
+
+#include "audio/audio_clip.h"
+
+namespace voiceface {
+
+// Decodes the whole file. The clip's source is the path as given.
+AudioClip decode_audio(const std::filesystem::path& path);
+
+// Silences libav's av_log for the whole process (idempotent). decode_audio calls it; other
+// stages that use libav may call it too, before their first libav call.
+void quiet_libav_logging();
+
+}  // namespace voiceface

@@ -1,0 +1,28 @@
+#pragma once
+// The analysis signal: every clip, whatever its rate and channels, becomes 16 kHz mono for
+// the feature extractor and the model. The original clip is left untouched for muxing.
+#include <vector>
+
+#include "audio/audio_clip.h"
+
+namespace voiceface {
+
+// Mono downmix (the mean of the channels, so a mono file played on both sides of a stereo
+// file comes out unchanged) followed by resample_mono(..., 16000). The result has
+// round(frames * 16000 / sample_rate) samples, time-aligned with the clip: sample k is the
+// signal at time k / 16000 s. Throws std::invalid_argument for a clip without a positive
+// rate and channel count.
+AnalysisSignal to_analysis(const AudioClip& clip);
+
+// Band-limited resampling of a mono signal with libswresample: a 64-tap windowed-sinc
+// filter (Kaiser, exact rational phases), cut off a little below the lower Nyquist
+// frequency so that nothing above it folds back. Output length is
+// round(size * to_rate / from_rate); output sample k sits at time k / to_rate, the same
+// origin as the input (the filter's delay is compensated). A same-rate call copies.
+// Throws std::invalid_argument for non-positive rates.
+std::vector<float> resample_mono(const std::vector<float>& mono, int from_rate, int to_rate);
+
+// The mean of the channels, one value per frame.
+std::vector<float> downmix_to_mono(const AudioClip& clip);
+
+}  // namespace voiceface
