@@ -1,0 +1,469 @@
+#include "mux/mp4_writer.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdarg>
+#include <limits>
+#include <mutex>
+#include <numeric>
+#include <stdexcept>
+#include <vector>
+
+#include "common/error.h"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/audio_fifo.h>
+#include <libavutil/channel_layout.h>
+#include <libavutil/opt.h>
+#include <libswresample/swresample.h>
+#include <libswscale/swscale.h>
+}
+
+namespace voiceface::mux {
+namespace {
+
+// ---- RAII for every libav handle ----
+struct FormatContextFree {
+  void operator()(AVFormatContext* oc) const {
+    if (oc->pb && !(oc->oformat->flags & AVFMT_NOFILE)) avio_closep(&oc->pb);
+    avformat_free_context(oc);
+  }
+};
+struct CodecContextFree {
+  void operator()(AVCodecContext* c) const { avcodec_free_context(&c); }
+};
+struct FrameFree {
+  void operator()(AVFrame* f) const { av_frame_free(&f); }
+};
+struct PacketFree {
+  void operator()(AVPacket* p) const { av_packet_free(&p); }
+};
+struct SwrFree {
+  void operator()(SwrContext* s) const { swr_free(&s); }
+};
+struct SwsFree {
+  void operator()(SwsContext* s) const { sws_freeContext(s); }
+};
+struct FifoFree {
+  void operator()(AVAudioFifo* f) const { av_audio_fifo_free(f); }
+};
+// avformat_write_header takes AVDictionary** and may replace the dictionary, so this one
+// owns the pointer in place rather than through unique_ptr.
+struct Dictionary {
+  AVDictionary* dict = nullptr;
+  Dictionary() = default;
+  Dictionary(const Dictionary&) = delete;
+  Dictionary& operator=(const Dictionary&) = delete;
+  ~Dictionary() { av_dict_free(&dict); }
+};
+using FormatContextPtr = std::unique_ptr<AVFormatContext, FormatContextFree>;
+using CodecContextPtr = std::unique_ptr<AVCodecContext, CodecContextFree>;
+using FramePtr = std::unique_ptr<AVFrame, FrameFree>;
+using PacketPtr = std::unique_ptr<AVPacket, PacketFree>;
+using SwrPtr = std::unique_ptr<SwrContext, SwrFree>;
+using SwsPtr = std::unique_ptr<SwsContext, SwsFree>;
+using FifoPtr = std::unique_ptr<AVAudioFifo, FifoFree>;
+
+// ---- logging: libraries print nothing ----
+// libav (and libx264, which logs through av_log) would otherwise write to stderr. We keep
+// the last error-level line of this thread instead, so that an exception can say what
+// libav complained about (e.g. which option x264 rejected).
+thread_local std::string t_last_libav_error;
+
+void capture_libav_log(void* avcl, int level, const char* fmt, va_list args) {
+  if (level > AV_LOG_ERROR) return;
+  std::array<char, 1024> line{};
+  int print_prefix = 0;  // libav's prefix carries a pointer; we name the component ourselves
+  va_list copy;
+  va_copy(copy, args);
+  av_log_format_line2(avcl, level, fmt, copy, line.data(), static_cast<int>(line.size()), &print_prefix);
+  va_end(copy);
+  std::string text(line.data());
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
+  if (text.empty()) return;
+  const AVClass* component = avcl ? *static_cast<const AVClass* const*>(avcl) : nullptr;
+  if (component && component->item_name) text = std::string(component->item_name(avcl)) + ": " + text;
+  t_last_libav_error = std::move(text);
+}
+
+void silence_libav() {
+  static std::once_flag once;
+  std::call_once(once, [] { av_log_set_callback(capture_libav_log); });
+}
+
+// Called as each public operation starts, so that a complaint left over from earlier work
+// on this thread is not blamed on the next failure.
+void forget_libav_errors() { t_last_libav_error.clear(); }
+
+// "<av_strerror text>" plus libav's own last complaint when it logged one.
+std::string av_error_text(int code) {
+  std::array<char, AV_ERROR_MAX_STRING_SIZE> buf{};
+  av_strerror(code, buf.data(), buf.size());
+  std::string text(buf.data());
+  if (!t_last_libav_error.empty()) {
+    text += " (" + t_last_libav_error + ")";
+    t_last_libav_error.clear();
+  }
+  return text;
+}
+
+// x264's preset names (x264.h x264_preset_names): checked here so that a typo is the
+// user's error (UsageError), not an encoder failure found after the file was created.
+constexpr std::array<const char*, 10> kX264Presets = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                                      "medium",    "slow",      "slower",   "veryslow", "placebo"};
+
+// Source samples handed to the resampler at a time; small enough that the FIFO never
+// holds more than a few AAC frames.
+constexpr int kResampleChunk = 4096;
+
+const AVCodec* find_encoder(const char* name) {
+  const AVCodec* codec = avcodec_find_encoder_by_name(name);
+  if (!codec) throw std::runtime_error(std::string("this FFmpeg build has no ") + name + " encoder");
+  return codec;
+}
+
+// The edit lists that hide x264's B-frame delay and AAC's 1024 priming samples (so both
+// streams start at 0) give each track's duration in the movie timescale, 1000 per second
+// by default: the audio's would be cut to the millisecond, up to 1 ms short of the
+// sound, and then the video no longer ends within one frame of the audio. A timescale
+// that both a frame (den/num s) and a sample (1/rate s) divide keeps every duration exact.
+std::int64_t movie_timescale(FrameRate fps, int audio_rate) {
+  const std::int64_t frames_per = fps.num / std::gcd(fps.num, fps.den);  // reduced numerator
+  const std::int64_t exact = std::lcm(frames_per, std::int64_t{audio_rate});
+  // The option is an int; past that keep the audio exact (the video then within 1/rate).
+  return exact <= std::numeric_limits<int>::max() ? exact : audio_rate;
+}
+
+}  // namespace
+
+struct Mp4Writer::State {
+  std::filesystem::path path;
+  std::string path_text;
+  VideoSettings video;
+  const AudioClip* audio = nullptr;
+
+  FormatContextPtr format;
+  PacketPtr packet;
+
+  CodecContextPtr video_codec;
+  AVStream* video_stream = nullptr;  // owned by `format`
+  SwsPtr to_yuv;
+  FramePtr yuv_frame;
+  std::int64_t frames_written = 0;
+  std::int64_t frames_needed = 0;
+
+  CodecContextPtr audio_codec;
+  AVStream* audio_stream = nullptr;  // owned by `format`
+  SwrPtr resampler;
+  FifoPtr fifo;
+  FramePtr audio_frame;
+  std::vector<std::vector<float>> planar;  // resampler output, one buffer per channel
+  std::int64_t next_source_frame = 0;      // next clip frame to hand to the resampler
+  bool resampler_drained = false;
+  bool audio_done = false;                 // the last (short or empty) AAC frame was sent
+  std::int64_t next_audio_pts = 0;         // in samples at the AAC rate
+
+  bool finished = false;
+  bool broken = false;  // an encode or write failed: the file cannot be completed
+
+  std::string message(const std::string& problem) const { return file_message(path_text, problem); }
+
+  void check_usable(const char* call) const {
+    if (finished) throw std::logic_error(message(std::string(call) + " after finish()"));
+    if (broken) throw std::logic_error(message(std::string(call) + " after an earlier failure"));
+  }
+
+  // Sends one frame (nullptr: drain) and muxes every packet the encoder gives back.
+  void encode(AVCodecContext* codec, AVStream* stream, const AVFrame* frame, const char* what) {
+    int ret = avcodec_send_frame(codec, frame);
+    if (ret < 0) throw std::runtime_error(message(std::string(what) + " encoder rejected a frame: " + av_error_text(ret)));
+    for (;;) {
+      ret = avcodec_receive_packet(codec, packet.get());
+      if (ret == AVERROR(EAGAIN) || ret == AVERROR_EOF) return;
+      if (ret < 0) throw std::runtime_error(message(std::string(what) + " encoder failed: " + av_error_text(ret)));
+      // libx264 leaves the duration unset; every frame lasts exactly one tick of 1/fps,
+      // and the last one's duration is what makes the video track end at N/fps.
+      if (codec == video_codec.get() && packet->duration == 0) packet->duration = 1;
+      av_packet_rescale_ts(packet.get(), codec->time_base, stream->time_base);  // read per packet: the muxer sets it
+      packet->stream_index = stream->index;
+      ret = av_interleaved_write_frame(format.get(), packet.get());  // takes the packet's data
+      if (ret < 0) throw OutputError(message("cannot write: " + av_error_text(ret)));
+    }
+  }
+
+  // Tops the FIFO up to `wanted` samples (at the AAC rate) from the clip, converting to
+  // planar float and resampling when the rates differ.
+  void fill_fifo(int wanted) {
+    const int channels = audio->channels;
+    while (av_audio_fifo_size(fifo.get()) < wanted && !resampler_drained) {
+      const std::int64_t left = audio->frames() - next_source_frame;
+      const int in_count = static_cast<int>(std::min<std::int64_t>(left, kResampleChunk));
+      const int capacity = swr_get_out_samples(resampler.get(), in_count);
+      if (capacity < 0) throw std::runtime_error(message("audio resampler failed: " + av_error_text(capacity)));
+      std::array<std::uint8_t*, AV_NUM_DATA_POINTERS> out{};
+      for (int ch = 0; ch < channels; ++ch) {
+        planar[ch].resize(static_cast<std::size_t>(std::max(capacity, 1)));
+        out[ch] = reinterpret_cast<std::uint8_t*>(planar[ch].data());
+      }
+      const auto* in = reinterpret_cast<const std::uint8_t*>(audio->samples.data() + next_source_frame * channels);
+      // in_count == 0 flushes the samples the resampler's filter still holds.
+      const int got = swr_convert(resampler.get(), out.data(), std::max(capacity, 1), in_count > 0 ? &in : nullptr, in_count);
+      if (got < 0) throw std::runtime_error(message("audio resampler failed: " + av_error_text(got)));
+      next_source_frame += in_count;
+      if (in_count == 0 && got == 0) resampler_drained = true;
+      if (got > 0 && av_audio_fifo_write(fifo.get(), reinterpret_cast<void**>(out.data()), got) < got)
+        throw std::runtime_error(message("out of memory buffering audio"));
+    }
+  }
+
+  // Encodes AAC frames until the audio reaches `limit_pts` samples (or runs out). Every
+  // frame holds exactly frame_size samples; only the last one is short.
+  void encode_audio_until(std::int64_t limit_pts) {
+    const int frame_size = audio_codec->frame_size;
+    while (!audio_done && next_audio_pts < limit_pts) {
+      fill_fifo(frame_size);
+      const int count = std::min(av_audio_fifo_size(fifo.get()), frame_size);
+      if (count == 0) {
+        audio_done = true;
+        break;
+      }
+      audio_frame->nb_samples = frame_size;  // make_writable reallocates at this size
+      int ret = av_frame_make_writable(audio_frame.get());
+      if (ret < 0) throw std::runtime_error(message("out of memory for audio: " + av_error_text(ret)));
+      audio_frame->nb_samples = count;
+      if (av_audio_fifo_read(fifo.get(), reinterpret_cast<void**>(audio_frame->data), count) < count)
+        throw std::runtime_error(message("audio buffer underrun"));
+      audio_frame->pts = next_audio_pts;
+      encode(audio_codec.get(), audio_stream, audio_frame.get(), "AAC");
+      next_audio_pts += count;
+      if (count < frame_size) audio_done = true;
+    }
+  }
+
+  void open_video() {
+    const AVCodec* codec = find_encoder("libx264");
+    video_codec.reset(avcodec_alloc_context3(codec));
+    if (!video_codec) throw std::bad_alloc();
+    AVCodecContext* c = video_codec.get();
+    c->width = video.width;
+    c->height = video.height;
+    c->pix_fmt = AV_PIX_FMT_YUV420P;
+    c->sample_aspect_ratio = AVRational{1, 1};
+    c->time_base = AVRational{video.fps.den, video.fps.num};
+    c->framerate = AVRational{video.fps.num, video.fps.den};
+    // 0 lets x264 choose (1.5 threads per core, frame-parallel, plus lookahead threads):
+    // on 2 cores that keeps both busy while the caller draws the next frame. The
+    // AVCodecContext default is 1, so "auto" has to be asked for explicitly.
+    c->thread_count = video.threads;
+    // We convert with BT.709 coefficients into limited range; say so in the stream, so
+    // players do not guess (they guess 601 for SD sizes and 709 for HD).
+    c->color_range = AVCOL_RANGE_MPEG;
+    c->colorspace = AVCOL_SPC_BT709;
+    c->color_primaries = AVCOL_PRI_BT709;
+    c->color_trc = AVCOL_TRC_BT709;
+    if (format->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+    av_opt_set(c->priv_data, "preset", video.preset.c_str(), 0);
+    av_opt_set_double(c->priv_data, "crf", video.crf, 0);
+    int ret = avcodec_open2(c, codec, nullptr);
+    if (ret < 0) throw std::runtime_error(message("cannot start the H.264 encoder: " + av_error_text(ret)));
+
+    video_stream = avformat_new_stream(format.get(), nullptr);
+    if (!video_stream) throw std::bad_alloc();
+    video_stream->time_base = c->time_base;  // a hint; the muxer picks the final one
+    video_stream->avg_frame_rate = c->framerate;
+    ret = avcodec_parameters_from_context(video_stream->codecpar, c);
+    if (ret < 0) throw std::runtime_error(message("H.264 stream parameters: " + av_error_text(ret)));
+
+    to_yuv.reset(sws_getContext(video.width, video.height, AV_PIX_FMT_BGR24, video.width, video.height,
+                                AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr));
+    if (!to_yuv) throw std::runtime_error(message("cannot set up BGR to YUV conversion"));
+    // Same size, no SWS_ACCURATE_RND: swscale takes its direct BGR24 -> YUV420P path.
+    sws_setColorspaceDetails(to_yuv.get(), sws_getCoefficients(SWS_CS_DEFAULT), 1,
+                             sws_getCoefficients(SWS_CS_ITU709), 0, 0, 1 << 16, 1 << 16);
+
+    yuv_frame.reset(av_frame_alloc());
+    if (!yuv_frame) throw std::bad_alloc();
+    yuv_frame->format = AV_PIX_FMT_YUV420P;
+    yuv_frame->width = video.width;
+    yuv_frame->height = video.height;
+    ret = av_frame_get_buffer(yuv_frame.get(), 0);
+    if (ret < 0) throw std::runtime_error(message("out of memory for video frames: " + av_error_text(ret)));
+  }
+
+  void open_audio() {
+    const AVCodec* codec = find_encoder("aac");
+    audio_codec.reset(avcodec_alloc_context3(codec));
+    if (!audio_codec) throw std::bad_alloc();
+    AVCodecContext* c = audio_codec.get();
+    const int rate = aac_rate_for(audio->sample_rate);
+    c->sample_fmt = AV_SAMPLE_FMT_FLTP;  // the native encoder's only format
+    c->sample_rate = rate;
+    c->time_base = AVRational{1, rate};
+    av_channel_layout_default(&c->ch_layout, audio->channels);
+    // Transparent for speech; AAC caps a channel at 6144 bits per 1024-sample frame, which
+    // binds at low rates (48 kbit/s at 8 kHz).
+    const std::int64_t wanted = audio->channels == 1 ? 96000 : 64000LL * audio->channels;
+    const std::int64_t ceiling = 6144LL * rate / 1024 * audio->channels;
+    c->bit_rate = std::min(wanted, ceiling);
+    if (format->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+    int ret = avcodec_open2(c, codec, nullptr);
+    if (ret < 0)
+      throw InputError(file_message(audio->source, "AAC cannot encode " + std::to_string(audio->channels) +
+                                                       " channels at " + std::to_string(rate) +
+                                                       " Hz: " + av_error_text(ret)));
+
+    audio_stream = avformat_new_stream(format.get(), nullptr);
+    if (!audio_stream) throw std::bad_alloc();
+    audio_stream->time_base = c->time_base;
+    ret = avcodec_parameters_from_context(audio_stream->codecpar, c);
+    if (ret < 0) throw std::runtime_error(message("AAC stream parameters: " + av_error_text(ret)));
+
+    // Interleaved float at the clip's rate -> planar float at the AAC rate. Used even when
+    // the rates match, as the (cheap) interleaved-to-planar step.
+    AVChannelLayout in_layout{};
+    av_channel_layout_default(&in_layout, audio->channels);
+    SwrContext* swr = nullptr;
+    ret = swr_alloc_set_opts2(&swr, &c->ch_layout, AV_SAMPLE_FMT_FLTP, rate, &in_layout, AV_SAMPLE_FMT_FLT,
+                              audio->sample_rate, 0, nullptr);
+    av_channel_layout_uninit(&in_layout);
+    resampler.reset(swr);
+    if (ret < 0 || (ret = swr_init(resampler.get())) < 0)
+      throw std::runtime_error(message("cannot set up the audio resampler: " + av_error_text(ret)));
+    planar.resize(static_cast<std::size_t>(audio->channels));
+
+    fifo.reset(av_audio_fifo_alloc(AV_SAMPLE_FMT_FLTP, audio->channels, 4 * c->frame_size));
+    if (!fifo) throw std::bad_alloc();
+
+    audio_frame.reset(av_frame_alloc());
+    if (!audio_frame) throw std::bad_alloc();
+    audio_frame->format = AV_SAMPLE_FMT_FLTP;
+    audio_frame->sample_rate = rate;
+    audio_frame->nb_samples = c->frame_size;
+    ret = av_channel_layout_copy(&audio_frame->ch_layout, &c->ch_layout);
+    if (ret >= 0) ret = av_frame_get_buffer(audio_frame.get(), 0);
+    if (ret < 0) throw std::runtime_error(message("out of memory for audio frames: " + av_error_text(ret)));
+  }
+};
+
+int Mp4Writer::aac_rate_for(int source_rate) {
+  if (source_rate <= 0) throw UsageError("audio sample rate must be positive, not " + std::to_string(source_rate));
+  const AVCodec* codec = find_encoder("aac");
+  std::vector<int> rates;
+  for (const int* r = codec->supported_samplerates; r && *r; ++r) rates.push_back(*r);
+  if (rates.empty() || std::find(rates.begin(), rates.end(), source_rate) != rates.end()) return source_rate;
+  if (source_rate > 48000) return source_rate % 11025 == 0 ? 44100 : 48000;
+  int best = 0;
+  for (int r : rates)
+    if (r > source_rate && r <= 48000 && (best == 0 || r < best)) best = r;
+  return best;
+}
+
+Mp4Writer::Mp4Writer(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio)
+    : state_(std::make_unique<State>()) {
+  State& s = *state_;
+  s.path = path;
+  s.path_text = path.string();
+  s.video = video;
+  s.audio = &audio;
+
+  if (video.width <= 0 || video.height <= 0 || video.width % 2 || video.height % 2)
+    throw UsageError("frame size " + std::to_string(video.width) + "x" + std::to_string(video.height) +
+                     " must be positive and even (H.264 yuv420p halves the colour planes)");
+  if (video.width > 8192 || video.height > 8192)
+    throw UsageError("frame size " + std::to_string(video.width) + "x" + std::to_string(video.height) +
+                     " is larger than 8192 pixels on a side");
+  if (video.fps.num <= 0 || video.fps.den <= 0) throw UsageError("frame rate must be positive");
+  if (video.crf < 0 || video.crf > 51) throw UsageError("crf must be 0..51, not " + std::to_string(video.crf));
+  if (video.threads < 0) throw UsageError("encoder threads must be 0 (automatic) or more");
+  if (std::find_if(kX264Presets.begin(), kX264Presets.end(), [&](const char* p) { return video.preset == p; }) ==
+      kX264Presets.end())
+    throw UsageError("unknown x264 preset '" + video.preset + "' (want ultrafast ... veryslow)");
+  if (audio.sample_rate <= 0 || audio.channels <= 0)
+    throw UsageError(file_message(audio.source, "audio clip has no sample rate or no channels"));
+  // The audio decoders already refuse silent-by-absence files; a video of zero frames
+  // is not something any player accepts either.
+  if (audio.frames() == 0) throw InputError(file_message(audio.source, "no audio samples to put in a video"));
+
+  silence_libav();
+  forget_libav_errors();
+  s.frames_needed = video.fps.frames_covering(audio.duration_seconds());
+
+  AVFormatContext* raw = nullptr;
+  int ret = avformat_alloc_output_context2(&raw, nullptr, "mp4", s.path_text.c_str());
+  s.format.reset(raw);
+  if (ret < 0 || !raw) throw std::runtime_error(s.message("cannot set up the MP4 muxer: " + av_error_text(ret)));
+  s.packet.reset(av_packet_alloc());
+  if (!s.packet) throw std::bad_alloc();
+
+  s.open_video();
+  s.open_audio();
+
+  ret = avio_open(&s.format->pb, s.path_text.c_str(), AVIO_FLAG_WRITE);
+  if (ret < 0) throw OutputError(s.message("cannot open for writing: " + av_error_text(ret)));
+
+  Dictionary options;
+  // The index (moov) goes in front of the media data, so playback and upload previews
+  // start before the whole file has arrived. The muxer rewrites the file in the trailer.
+  av_dict_set(&options.dict, "movflags", "+faststart", 0);
+  av_dict_set_int(&options.dict, "movie_timescale", movie_timescale(video.fps, s.audio_codec->sample_rate), 0);
+  ret = avformat_write_header(s.format.get(), &options.dict);
+  if (ret < 0) throw OutputError(s.message("cannot write the MP4 header: " + av_error_text(ret)));
+}
+
+Mp4Writer::~Mp4Writer() = default;
+
+void Mp4Writer::write_frame(const std::uint8_t* bgr, std::size_t stride_bytes) {
+  State& s = *state_;
+  s.check_usable("write_frame");
+  forget_libav_errors();
+  if (!bgr) throw std::invalid_argument(s.message("write_frame: no pixels"));
+  if (stride_bytes < static_cast<std::size_t>(s.video.width) * 3 ||
+      stride_bytes > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw std::invalid_argument(s.message("write_frame: row stride " + std::to_string(stride_bytes) +
+                                          " is less than width x 3"));
+  try {
+    int ret = av_frame_make_writable(s.yuv_frame.get());  // the encoder may still hold the last one
+    if (ret < 0) throw std::runtime_error(s.message("out of memory for video: " + av_error_text(ret)));
+    const int stride = static_cast<int>(stride_bytes);
+    sws_scale(s.to_yuv.get(), &bgr, &stride, 0, s.video.height, s.yuv_frame->data, s.yuv_frame->linesize);
+    s.yuv_frame->pts = s.frames_written;
+    s.encode(s.video_codec.get(), s.video_stream, s.yuv_frame.get(), "H.264");
+    ++s.frames_written;
+    // Keep the audio level with the video: everything up to the end of this frame.
+    s.encode_audio_until(
+        av_rescale_q(s.frames_written, s.video_codec->time_base, AVRational{1, s.audio_codec->sample_rate}));
+  } catch (...) {
+    s.broken = true;
+    throw;
+  }
+}
+
+void Mp4Writer::finish() {
+  State& s = *state_;
+  s.check_usable("finish");
+  forget_libav_errors();
+  if (s.frames_written < s.frames_needed)
+    throw std::logic_error(s.message("only " + std::to_string(s.frames_written) + " of the " +
+                                     std::to_string(s.frames_needed) + " frames that cover the audio were written"));
+  try {
+    s.encode_audio_until(std::numeric_limits<std::int64_t>::max());
+    s.encode(s.audio_codec.get(), s.audio_stream, nullptr, "AAC");
+    s.encode(s.video_codec.get(), s.video_stream, nullptr, "H.264");  // x264 holds back its lookahead
+    int ret = av_write_trailer(s.format.get());
+    if (ret < 0) throw OutputError(s.message("cannot finish the MP4 file: " + av_error_text(ret)));
+    ret = avio_closep(&s.format->pb);
+    if (ret < 0) throw OutputError(s.message("cannot close: " + av_error_text(ret)));
+  } catch (...) {
+    s.broken = true;
+    throw;
+  }
+  s.finished = true;
+}
+
+std::int64_t Mp4Writer::frames_written() const { return state_->frames_written; }
+std::int64_t Mp4Writer::frames_needed() const { return state_->frames_needed; }
+int Mp4Writer::audio_sample_rate() const { return state_->audio_codec->sample_rate; }
+
+}  // namespace voiceface::mux

@@ -1,0 +1,21 @@
+# Google Benchmark programs (built with VOICEFACE_BUILD_BENCHMARKS, not run by CTest:
+# timings on a shared 2-core machine are for people, not for pass/fail).
+find_package(benchmark REQUIRED)
+
+# voiceface_benchmark(NAME sources... LIBS libs...)
+function(voiceface_benchmark name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark ${ARG_LIBS})
+  voiceface_warnings(${name})
+endfunction()
+
+# Encode speed of the MP4 writer on cartoon-like frames (flat colours, anti-aliased
+# edges, small motion), as the renderer makes them.
+voiceface_benchmark(bench_mp4_writer bench_mp4_writer.cpp
+  LIBS voiceface::mux opencv_core opencv_imgproc)
+
+# Predict speed (audio seconds per wall second, 2 threads) of every architecture on a real
+# RAVDESS take and on a 60 s concatenation of takes.
+voiceface_benchmark(predict_bench predict_bench.cpp LIBS voiceface::model voiceface::audio)
+target_compile_definitions(predict_bench PRIVATE VOICEFACE_TEST_DATA="${VOICEFACE_TEST_DATA}")

@@ -1,0 +1,99 @@
+// Predict speed of each architecture: audio seconds per wall second with 2 threads (and 1,
+// for comparison on a busy machine, where OpenMP threads that wait for each other lose), on a
+// real 4 s RAVDESS take and on 60 s of takes joined end to end. The networks are randomly
+// initialized: speed does not depend on the weights. Counter "audio_x" is the speed.
+//   build/tests/bench/predict_bench [--benchmark_filter=cnn-lstm]
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "audio/decode.h"
+#include "model/predictor.h"
+
+namespace {
+
+using namespace voiceface;
+
+std::filesystem::path ravdess_dir() {
+  const char* env = std::getenv("VOICEFACE_DATA");
+  return std::filesystem::path(env && *env ? env : VOICEFACE_TEST_DATA) / "ravdess";
+}
+
+// The takes listed in MANIFEST.csv, decoded, in order.
+std::vector<AudioClip> takes(std::size_t count) {
+  std::ifstream manifest(ravdess_dir() / "MANIFEST.csv");
+  std::string line;
+  std::getline(manifest, line);
+  std::vector<AudioClip> clips;
+  while (clips.size() < count && std::getline(manifest, line))
+    clips.push_back(decode_audio(ravdess_dir() / line.substr(0, line.find(','))));
+  return clips;
+}
+
+const AudioClip& one_take() {
+  static const AudioClip clip = takes(1).at(0);
+  return clip;
+}
+
+const AudioClip& minute() {
+  static const AudioClip clip = [] {
+    AudioClip joined;
+    joined.source = "60 s of RAVDESS takes";
+    for (const AudioClip& take : takes(40)) {
+      joined.sample_rate = take.sample_rate;
+      joined.channels = take.channels;
+      joined.samples.insert(joined.samples.end(), take.samples.begin(), take.samples.end());
+      if (joined.duration_seconds() >= 60.0) break;
+    }
+    joined.samples.resize(static_cast<std::size_t>(60 * joined.sample_rate * joined.channels));
+    return joined;
+  }();
+  return clip;
+}
+
+void predict(benchmark::State& state, model::Architecture arch, int window_ms, const AudioClip& (*clip)(), int threads) {
+  model::ModelSpec spec;
+  spec.arch = arch;
+  spec.features.window_ms = window_ms;
+  spec.aus = {"AU06", "AU12", "AU25", "AU26"};
+  const model::Model m = model::make_model(spec);
+  const AudioClip& audio = clip();
+  model::PredictOptions options;
+  options.threads = threads;
+  NullProgress quiet;
+  for (auto _ : state) benchmark::DoNotOptimize(model::predict_track(m, audio, options, quiet));
+  state.counters["audio_x"] =
+      benchmark::Counter(audio.duration_seconds() * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void register_all() {
+  for (const auto arch : model::all_architectures()) {
+    for (const int window_ms : {520, 1040}) {
+      for (const int threads : {2, 1}) {
+        const std::string name = "predict/" + model::to_string(arch) + "/" + std::to_string(window_ms) + "/threads:" +
+                                 std::to_string(threads);
+        benchmark::RegisterBenchmark((name + "/take4s").c_str(), predict, arch, window_ms, &one_take, threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+        benchmark::RegisterBenchmark((name + "/concat60s").c_str(), predict, arch, window_ms, &minute, threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime()
+            ->Iterations(1);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  register_all();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
