@@ -1,0 +1,84 @@
+#pragma once
+// Karras et al. 2017 autocorrelation features: the input every voiceface network sees.
+//
+// The 16 kHz analysis signal is cut into 16 ms frames (256 samples) every 8 ms (128
+// samples). Each frame has its mean removed (DC), is multiplied by a Hann window, and gives
+// K = 32 autocorrelation coefficients r[0..31]. These are computed ONCE per file; a
+// network input window is then a copy of T consecutive rows (T = 64 for 520 ms, 128 for
+// 1040 ms), so the per-frame work is never repeated for overlapping windows.
+//
+// Normalization (our choice; the paper only says "volume normalized per utterance"):
+// - Volume: the whole utterance is scaled so that its active-speech RMS is kTargetRms.
+//   Active speech = analysis frames whose energy is at least 1/10^4 (-40 dB) of the
+//   95th-percentile frame energy; a percentile rather than the maximum so one click does
+//   not decide the level. The gain depends only on the signal's shape, so a quiet and a
+//   loud copy of the same recording give the same features. Digital silence (no energy
+//   anywhere) is left as it is.
+// - Lag 0 (frame energy) becomes a bounded log energy:
+//       c[0] = max(0, 1 + log10(r0 / E_ref + 1e-5) / 5)
+//   where E_ref is r0 of a frame at exactly kTargetRms. A frame at the utterance's speech
+//   level gives about 1, one 50 dB quieter or digital silence gives 0.
+// - Lags 1..K-1 are divided by the frame energy: c[k] = r[k] / (r0 + 1e-5 E_ref), in
+//   [-1, 1]; the small floor keeps silent frames at 0 instead of 0/0.
+// So an all-zero feature row is exactly what silence gives, and zero-padding a window
+// past the file's ends (copy_window) is the same as padding the audio with silence.
+#include <cstdint>
+#include <vector>
+
+#include "audio/audio_clip.h"
+
+namespace voiceface::features {
+
+// Active-speech RMS the utterance is scaled to (-20 dBFS).
+constexpr double kTargetRms = 0.1;
+
+struct FeatureConfig {
+  int frame_samples = 256;  // 16 ms at 16 kHz
+  int hop_samples = 128;    // 8 ms
+  int coefficients = 32;    // K
+  int window_ms = 520;      // 520 or 1040
+  // 64 for 520 ms (Karras: 64 frames of 16 ms at 2x overlap span 520 ms), 128 for
+  // 1040 ms (twice as many frames; they span 1032 ms). Throws UsageError otherwise.
+  int window_frames() const;
+  // Throws UsageError unless the configuration is one the features support (positive
+  // sizes, coefficients <= frame_samples, window 520 or 1040 ms).
+  void validate() const;
+
+  friend bool operator==(const FeatureConfig& a, const FeatureConfig& b) {
+    return a.frame_samples == b.frame_samples && a.hop_samples == b.hop_samples &&
+           a.coefficients == b.coefficients && a.window_ms == b.window_ms;
+  }
+  friend bool operator!=(const FeatureConfig& a, const FeatureConfig& b) { return !(a == b); }
+};
+
+// Per audio frame (every 8 ms) autocorrelation coefficients, computed once per file,
+// after per-utterance volume normalization. Frame i covers samples [i*hop, i*hop+frame);
+// only whole frames are made, so a signal shorter than one frame has count 0 (its
+// windows are all padding).
+struct AutocorrelationFrames {
+  FeatureConfig config;
+  std::int64_t count = 0;
+  std::vector<float> values;  // count x K, row-major
+
+  const float* row(std::int64_t i) const { return values.data() + i * config.coefficients; }
+};
+
+AutocorrelationFrames autocorrelation_frames(const AnalysisSignal& signal, const FeatureConfig& config);
+
+// The periodic Hann window w[n] = 0.5 - 0.5 cos(2 pi n / length) applied to every frame.
+std::vector<double> hann_window(int length);
+
+// The gain autocorrelation_frames applies to the signal (see "Volume" above); exposed for
+// tests and for tools that want to show it.
+double volume_normalization_gain(const std::vector<float>& samples, const FeatureConfig& config);
+
+// First audio frame of the window centred on time t (may be negative or past the end:
+// copy_window zero-pads). The window's span, from its first frame's first sample to its
+// last frame's last sample, is centred on t to within half a hop (4 ms).
+std::int64_t window_start(double t_seconds, const FeatureConfig& config);
+
+// Copies window_frames() rows starting at frame `start` into dst (window_frames x K,
+// row-major); rows before frame 0 or at/after frames.count are zeros (silence).
+void copy_window(const AutocorrelationFrames& frames, std::int64_t start, float* dst);
+
+}  // namespace voiceface::features

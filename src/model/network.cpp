@@ -1,0 +1,226 @@
+#include "model/network.h"
+
+#include <cmath>
+
+#include "common/error.h"
+
+namespace voiceface::model {
+namespace {
+
+namespace nn = torch::nn;
+
+// Karras's formant analysis network (paper table 2, first five rows): convolutions over the
+// coefficient axis only (kernel 1 x n), so each audio frame is processed on its own.
+// 32 coefficients -> 16 -> 8 -> 4 -> 2 -> 1 with `channels` feature maps.
+nn::Sequential formant_network(const std::vector<std::int64_t>& channels) {
+  nn::Sequential layers;
+  std::int64_t in = 1;
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    const bool last = i + 1 == channels.size();
+    const std::int64_t width = last ? 2 : 3;
+    layers->push_back(nn::Conv2d(
+        nn::Conv2dOptions(in, channels[i], {1, width}).stride({1, 2}).padding({0, last ? 0 : 1})));
+    layers->push_back(nn::ReLU());
+    in = channels[i];
+  }
+  return layers;
+}
+
+// The formant network applied to single frames, as one-frame windows: [N, K] -> [N, C].
+torch::Tensor per_frame(nn::Sequential& formant, const torch::Tensor& frames) {
+  const auto n = frames.size(0);
+  return formant->forward(frames.reshape({n, 1, 1, frames.size(1)})).reshape({n, -1});
+}
+
+// 1x1 convolutions applied to per-frame channel vectors: [N, C] -> [N, C'].
+torch::Tensor pointwise(nn::Sequential& layers, const torch::Tensor& channels) {
+  const auto n = channels.size(0);
+  return layers->forward(channels.reshape({n, channels.size(1), 1, 1})).reshape({n, -1});
+}
+
+// Conv output [B, C, T, 1] -> the window stage's [B, T, C].
+torch::Tensor to_frame_major(const torch::Tensor& maps) { return maps.squeeze(3).transpose(1, 2); }
+
+// Hidden FC layer with ReLU, then the linear output layer.
+nn::Sequential output_head(std::int64_t in, std::int64_t hidden, std::int64_t outputs) {
+  return nn::Sequential(nn::Linear(in, hidden), nn::ReLU(), nn::Linear(hidden, outputs));
+}
+
+torch::Tensor last_step(nn::LSTM& lstm, const torch::Tensor& sequence) {
+  const torch::Tensor out = std::get<0>(lstm->forward(sequence));  // [B, T, H]
+  return out.select(1, out.size(1) - 1);
+}
+
+const std::vector<std::int64_t> kKarrasFormantChannels{72, 108, 162, 243, 256};
+
+// --- CNN (Karras): formant network + articulation network + FC 256-150-AUs ----------------
+struct CnnImpl final : AuNetworkImpl {
+  explicit CnnImpl(const ModelSpec& spec) : AuNetworkImpl(spec) {
+    formant = register_module("formant", formant_network(kKarrasFormantChannels));
+    // Articulation: 3x1 stride-2 convolutions halve time until 4 frames are left, then a
+    // 4x1 convolution takes it to 1. For 64 frames that is Karras's five layers
+    // (64 -> 32 -> 16 -> 8 -> 4 -> 1); for 128 frames one more 3x1 layer comes first.
+    const auto halvings = static_cast<int>(std::lround(std::log2(window_frames()))) - 2;
+    for (int i = 0; i < halvings; ++i) {
+      articulation->push_back(nn::Conv2d(nn::Conv2dOptions(256, 256, {3, 1}).stride({2, 1}).padding({1, 0})));
+      articulation->push_back(nn::ReLU());
+    }
+    articulation->push_back(nn::Conv2d(nn::Conv2dOptions(256, 256, {4, 1})));
+    articulation->push_back(nn::ReLU());
+    register_module("articulation", articulation);
+    head = register_module("head", output_head(256, 150, au_count()));
+  }
+  torch::Tensor forward(torch::Tensor windows) override {
+    return articulate(formant->forward(windows));
+  }
+  std::int64_t frame_channels() const override { return 256; }
+  torch::Tensor frame_stage(torch::Tensor frames) override { return per_frame(formant, frames); }
+  torch::Tensor window_stage(torch::Tensor frame_outputs) override {
+    return articulate(frame_outputs.transpose(1, 2).unsqueeze(3));
+  }
+  // [B, 256, T, 1] -> [B, n_aus]
+  torch::Tensor articulate(const torch::Tensor& maps) {
+    return head->forward(articulation->forward(maps).flatten(1));
+  }
+  nn::Sequential formant{nullptr}, articulation, head{nullptr};
+};
+
+// --- LSTM: LSTM(K -> 256) over the frames, last step, FC 256-128-AUs ----------------------
+struct LstmImpl final : AuNetworkImpl {
+  explicit LstmImpl(const ModelSpec& spec) : AuNetworkImpl(spec) {
+    lstm = register_module("lstm", nn::LSTM(nn::LSTMOptions(coefficients(), 256).batch_first(true)));
+    head = register_module("head", output_head(256, 128, au_count()));
+  }
+  torch::Tensor forward(torch::Tensor windows) override { return window_stage(windows.squeeze(1)); }
+  // The LSTM reads the coefficients themselves: the frame stage is the identity.
+  std::int64_t frame_channels() const override { return coefficients(); }
+  torch::Tensor frame_stage(torch::Tensor frames) override { return frames; }
+  torch::Tensor window_stage(torch::Tensor frame_outputs) override {
+    return head->forward(last_step(lstm, frame_outputs));
+  }
+  nn::LSTM lstm{nullptr};
+  nn::Sequential head{nullptr};
+};
+
+// --- CNN-LSTM (the paper): formant convs, 1x1 convs 256-128-64-1, LSTM(1 -> 256), last
+// step, FC 256-128-AUs ---------------------------------------------------------------------
+struct CnnLstmImpl final : AuNetworkImpl {
+  explicit CnnLstmImpl(const ModelSpec& spec) : AuNetworkImpl(spec) {
+    formant = register_module("formant", formant_network(kKarrasFormantChannels));
+    // Linear last layer: see the note on activations in network.h.
+    bottleneck = register_module(
+        "bottleneck", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(256, 128, 1)), nn::ReLU(),
+                                     nn::Conv2d(nn::Conv2dOptions(128, 64, 1)), nn::ReLU(),
+                                     nn::Conv2d(nn::Conv2dOptions(64, 1, 1))));
+    lstm = register_module("lstm", nn::LSTM(nn::LSTMOptions(1, 256).batch_first(true)));
+    head = register_module("head", output_head(256, 128, au_count()));
+  }
+  torch::Tensor forward(torch::Tensor windows) override {
+    return window_stage(to_frame_major(bottleneck->forward(formant->forward(windows))));
+  }
+  std::int64_t frame_channels() const override { return 1; }
+  torch::Tensor frame_stage(torch::Tensor frames) override {
+    return pointwise(bottleneck, per_frame(formant, frames));
+  }
+  torch::Tensor window_stage(torch::Tensor frame_outputs) override {
+    return head->forward(last_step(lstm, frame_outputs));
+  }
+  nn::Sequential formant{nullptr}, bottleneck{nullptr};
+  nn::LSTM lstm{nullptr};
+  nn::Sequential head{nullptr};
+};
+
+// --- CNN-BiLSTM (ours) --------------------------------------------------------------------
+// Why: the measurements show a plain LSTM on the coefficients beating the paper's
+// CNN-LSTM, whose one-channel bottleneck throws away almost everything the formant network
+// found. So: a formant network kept narrow (32-48-64-64-64 channels: 32 coefficients do not
+// need 256 maps, and it costs ~6x less than Karras's, which matters when training on two
+// cores), a 1x1 layer to 32 channels per frame (the LSTM sees 32 learned features instead of
+// one), and a bidirectional LSTM read at the window's centre: the target frame sits in the
+// middle of the window, so the forward direction summarizes the 260 ms before it and the
+// backward direction the 260 ms after it, instead of one direction having to carry the
+// centre frame's information across half the window to the last step.
+const std::vector<std::int64_t> kNarrowFormantChannels{32, 48, 64, 64, 64};
+constexpr std::int64_t kBiLstmFrameChannels = 32;
+constexpr std::int64_t kBiLstmHidden = 128;
+
+struct CnnBiLstmImpl final : AuNetworkImpl {
+  explicit CnnBiLstmImpl(const ModelSpec& spec) : AuNetworkImpl(spec) {
+    formant = register_module("formant", formant_network(kNarrowFormantChannels));
+    projection = register_module(
+        "projection", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(kNarrowFormantChannels.back(),
+                                                                  kBiLstmFrameChannels, 1)),
+                                     nn::ReLU()));
+    lstm = register_module("lstm", nn::LSTM(nn::LSTMOptions(kBiLstmFrameChannels, kBiLstmHidden)
+                                                .batch_first(true)
+                                                .bidirectional(true)));
+    head = register_module("head", output_head(2 * kBiLstmHidden, 128, au_count()));
+  }
+  torch::Tensor forward(torch::Tensor windows) override {
+    return window_stage(to_frame_major(projection->forward(formant->forward(windows))));
+  }
+  std::int64_t frame_channels() const override { return kBiLstmFrameChannels; }
+  torch::Tensor frame_stage(torch::Tensor frames) override {
+    return pointwise(projection, per_frame(formant, frames));
+  }
+  torch::Tensor window_stage(torch::Tensor frame_outputs) override {
+    const torch::Tensor out = std::get<0>(lstm->forward(frame_outputs));  // [B, T, 2H]
+    const std::int64_t centre = out.size(1) / 2;
+    // Forward direction after the first half of the window, backward direction after the
+    // second half (read from the end): each has seen exactly one half.
+    const torch::Tensor before = out.select(1, centre - 1).narrow(1, 0, kBiLstmHidden);
+    const torch::Tensor after = out.select(1, centre).narrow(1, kBiLstmHidden, kBiLstmHidden);
+    return head->forward(torch::cat({before, after}, 1));
+  }
+  nn::Sequential formant{nullptr}, projection{nullptr};
+  nn::LSTM lstm{nullptr};
+  nn::Sequential head{nullptr};
+};
+
+}  // namespace
+
+std::string to_string(Architecture arch) {
+  switch (arch) {
+    case Architecture::cnn: return "cnn";
+    case Architecture::lstm: return "lstm";
+    case Architecture::cnn_lstm: return "cnn-lstm";
+    case Architecture::cnn_bilstm: return "cnn-bilstm";
+  }
+  return "unknown";
+}
+
+std::vector<Architecture> all_architectures() {
+  return {Architecture::cnn, Architecture::lstm, Architecture::cnn_lstm, Architecture::cnn_bilstm};
+}
+
+Architecture parse_architecture(const std::string& name) {
+  std::string accepted;
+  for (const Architecture arch : all_architectures()) {
+    if (name == to_string(arch)) return arch;
+    accepted += (accepted.empty() ? "" : ", ") + to_string(arch);
+  }
+  throw UsageError("unknown architecture \"" + name + "\" (expected one of " + accepted + ")");
+}
+
+void validate(const ModelSpec& spec) {
+  spec.features.validate();
+  if (spec.aus.empty()) throw UsageError("a model needs at least one AU to predict");
+  for (const auto& au : spec.aus)
+    if (au.empty()) throw UsageError("an AU name is empty");
+  if (spec.arch != Architecture::lstm && spec.features.coefficients != 32)
+    throw UsageError("the " + to_string(spec.arch) + " architecture needs 32 autocorrelation coefficients, not " +
+                     std::to_string(spec.features.coefficients));
+}
+
+std::shared_ptr<AuNetworkImpl> make_network(const ModelSpec& spec) {
+  validate(spec);
+  switch (spec.arch) {
+    case Architecture::cnn: return std::make_shared<CnnImpl>(spec);
+    case Architecture::lstm: return std::make_shared<LstmImpl>(spec);
+    case Architecture::cnn_lstm: return std::make_shared<CnnLstmImpl>(spec);
+    case Architecture::cnn_bilstm: return std::make_shared<CnnBiLstmImpl>(spec);
+  }
+  throw UsageError("unknown architecture");
+}
+
+}  // namespace voiceface::model

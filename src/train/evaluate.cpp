@@ -1,0 +1,315 @@
+#include "train/evaluate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "common/error.h"
+#include "features/autocorrelation.h"
+#include "model/predictor.h"
+
+namespace voiceface::train {
+
+namespace {
+
+std::string join(const std::vector<int>& values) {
+  std::string text;
+  for (int v : values) text += (text.empty() ? "" : ",") + std::to_string(v);
+  return text;
+}
+
+std::string cell(double v, int width, int precision) {
+  char buffer[64];
+  if (!std::isfinite(v)) std::snprintf(buffer, sizeof buffer, "%*s", width, "-");
+  else std::snprintf(buffer, sizeof buffer, "%*.*f", width, precision, v);
+  return buffer;
+}
+
+std::string csv_value(double v) {
+  if (!std::isfinite(v)) return "";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
+}
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// The training actors the trainer recorded in the model file.
+std::vector<int> recorded_training_actors(const model::Model& model) {
+  std::vector<int> actors;
+  const auto data = model.info.find("data");
+  if (data == model.info.end() || !data->is_object()) return actors;
+  const auto train = data->find("train_actors");
+  if (train == data->end() || !train->is_array()) return actors;
+  for (const auto& a : *train)
+    if (a.is_number_integer()) actors.push_back(a.get<int>());
+  return actors;
+}
+
+}  // namespace
+
+bool is_mouth_opening_au(const std::string& au) { return au == "AU25" || au == "AU26" || au == "AU27"; }
+
+std::vector<float> loudness_envelope(const Take& take) {
+  const std::vector<float>& samples = take.signal.samples;
+  const double gain = features::volume_normalization_gain(samples, take.features.config);
+  const double rate = AnalysisSignal::kSampleRate;
+  const auto length = std::max<std::int64_t>(1, std::llround(rate / take.labels.rate().fps()));
+  // Prefix sums of squares make every frame's window O(1).
+  std::vector<double> prefix(samples.size() + 1, 0.0);
+  for (std::size_t i = 0; i < samples.size(); ++i) prefix[i + 1] = prefix[i] + static_cast<double>(samples[i]) * samples[i];
+  std::vector<float> envelope(static_cast<std::size_t>(take.frames()));
+  const auto total = static_cast<std::int64_t>(samples.size());
+  for (std::int64_t n = 0; n < take.frames(); ++n) {
+    const std::int64_t first = std::llround(take.frame_time(n) * rate) - length / 2;
+    const std::int64_t from = std::clamp<std::int64_t>(first, 0, total);
+    const std::int64_t to = std::clamp<std::int64_t>(first + length, 0, total);
+    // Outside the file is silence: it counts in the window's length, adding no energy.
+    const double energy = to > from ? prefix[static_cast<std::size_t>(to)] - prefix[static_cast<std::size_t>(from)] : 0.0;
+    envelope[static_cast<std::size_t>(n)] = static_cast<float>(gain * std::sqrt(energy / static_cast<double>(length)));
+  }
+  return envelope;
+}
+
+Baselines fit_baselines(const Dataset& data, const std::vector<std::size_t>& takes) {
+  Baselines baselines;
+  baselines.aus = data.aus;
+  const AuStatistics stats = au_statistics(data, takes);
+  baselines.training_mean = stats.mean;
+  baselines.loudness.resize(data.aus.size());
+  for (std::size_t t : takes)
+    if (data.takes[t].source.actor >= 1) baselines.actors.push_back(data.takes[t].source.actor);
+  std::sort(baselines.actors.begin(), baselines.actors.end());
+  baselines.actors.erase(std::unique(baselines.actors.begin(), baselines.actors.end()), baselines.actors.end());
+
+  bool any_mouth = false;
+  for (const std::string& au : data.aus) any_mouth = any_mouth || is_mouth_opening_au(au);
+  if (!any_mouth) return baselines;
+  std::vector<std::vector<float>> envelopes;
+  for (std::size_t t : takes) envelopes.push_back(loudness_envelope(data.takes[t]));
+  for (std::size_t a = 0; a < data.aus.size(); ++a) {
+    if (!is_mouth_opening_au(data.aus[a])) continue;
+    std::vector<double> x, y;
+    for (std::size_t i = 0; i < takes.size(); ++i) {
+      const Take& take = data.takes[takes[i]];
+      for (std::int64_t n = 0; n < take.frames(); ++n) {
+        if (!take.labels.valid(n)) continue;
+        x.push_back(envelopes[i][static_cast<std::size_t>(n)]);
+        y.push_back(take.labels.value(n, a));
+      }
+    }
+    baselines.loudness[a] = fit_line(x, y);
+  }
+  return baselines;
+}
+
+AuTrack predict_take(const model::Model& model, const Take& take, int threads) {
+  // The take's features were computed for some window; only the per-frame parameters must
+  // match the model's, the window is cut by the predictor.
+  features::AutocorrelationFrames frames = take.features;
+  if (frames.config.frame_samples != model.spec.features.frame_samples ||
+      frames.config.hop_samples != model.spec.features.hop_samples ||
+      frames.config.coefficients != model.spec.features.coefficients)
+    throw UsageError("the data's features differ from the model's (" + take.source.name() + ")");
+  frames.config.window_ms = model.spec.features.window_ms;
+  model::PredictOptions options;
+  options.fps = take.labels.rate();
+  options.threads = threads;
+  NullProgress quiet;
+  return model::predict_track(model, frames, take.frames(), options, quiet);
+}
+
+const EvaluationRow* EvaluationReport::find(const std::string& au, const std::string& predictor) const {
+  for (const EvaluationRow& row : rows)
+    if (row.au == au && row.predictor == predictor) return &row;
+  return nullptr;
+}
+
+EvaluationReport evaluate(const model::Model& model, const Dataset& data, const std::vector<int>& actors,
+                          ProgressSink& progress, const std::vector<int>& baseline_actors, int threads) {
+  if (actors.empty()) throw UsageError("no actors to evaluate on");
+  std::vector<std::size_t> model_columns;  // the data's column of each model AU
+  for (const std::string& au : model.spec.aus) {
+    const auto it = std::find(data.aus.begin(), data.aus.end(), au);
+    if (it == data.aus.end()) throw UsageError("the evaluation data were loaded without the model's " + au);
+    model_columns.push_back(static_cast<std::size_t>(it - data.aus.begin()));
+  }
+  const std::vector<std::size_t> eval_takes = take_indices(data, actors, true);
+  if (eval_takes.empty()) throw UsageError("no takes of actors " + join(actors) + " in the data");
+
+  std::vector<int> fit_actors = baseline_actors;
+  if (fit_actors.empty()) {
+    for (int a : recorded_training_actors(model))
+      if (std::find(actors.begin(), actors.end(), a) == actors.end()) fit_actors.push_back(a);
+  }
+  std::vector<std::size_t> fit_takes =
+      fit_actors.empty() ? take_indices(data, actors, false) : take_indices(data, fit_actors, true);
+  for (int a : fit_actors)
+    if (std::find(actors.begin(), actors.end(), a) != actors.end())
+      throw UsageError("actor " + std::to_string(a) + " is both evaluated and used to fit the baselines");
+  if (fit_takes.empty()) throw UsageError("no takes to fit the baselines on (no actor besides " + join(actors) + ")");
+  const Baselines baselines = fit_baselines(data, fit_takes);
+
+  EvaluationReport report;
+  report.aus = model.spec.aus;
+  report.actors = actors;
+  std::sort(report.actors.begin(), report.actors.end());
+  report.baseline_actors = baselines.actors;
+  report.takes = static_cast<std::int64_t>(eval_takes.size());
+
+  // Per model AU, the clips of each predictor.
+  const std::size_t n_aus = model.spec.aus.size();
+  std::vector<std::vector<ClipSeries>> model_clips(n_aus), mean_clips(n_aus), loudness_clips(n_aus);
+  progress.begin("evaluate", static_cast<long>(eval_takes.size()));
+  long done = 0;
+  for (std::size_t t : eval_takes) {
+    const Take& take = data.takes[t];
+    const AuTrack predicted = predict_take(model, take, threads);
+    const std::vector<float> envelope = loudness_envelope(take);
+    for (std::size_t a = 0; a < n_aus; ++a) {
+      const std::size_t column = model_columns[a];
+      ClipSeries ours, mean, loud;
+      for (std::int64_t n = 0; n < take.frames(); ++n) {
+        const float truth = take.labels.value(n, column);
+        const std::uint8_t valid = take.labels.valid(n) ? 1 : 0;
+        for (ClipSeries* clip : {&ours, &mean, &loud}) {
+          clip->truth.push_back(truth);
+          clip->valid.push_back(valid);
+        }
+        ours.predicted.push_back(predicted.value(n, a));
+        mean.predicted.push_back(baselines.training_mean[column]);
+        if (baselines.loudness[column]) {
+          const LinearFit& fit = *baselines.loudness[column];
+          const double v = fit.intercept + fit.slope * envelope[static_cast<std::size_t>(n)];
+          loud.predicted.push_back(static_cast<float>(std::clamp(v, 0.0, 5.0)));
+        }
+      }
+      model_clips[a].push_back(std::move(ours));
+      mean_clips[a].push_back(std::move(mean));
+      if (baselines.loudness[column]) loudness_clips[a].push_back(std::move(loud));
+    }
+    progress.advance(++done);
+  }
+  progress.end();
+
+  for (std::size_t a = 0; a < n_aus; ++a) {
+    const std::string& au = model.spec.aus[a];
+    report.rows.push_back({au, kModelPredictor, compute_au_metrics(model_clips[a])});
+    report.rows.push_back({au, kMeanPredictor, compute_au_metrics(mean_clips[a])});
+    if (!loudness_clips[a].empty()) report.rows.push_back({au, kLoudnessPredictor, compute_au_metrics(loudness_clips[a])});
+  }
+  return report;
+}
+
+EvaluationReport run_evaluation(const EvaluateOptions& options, ProgressSink& progress) {
+  if (options.data.empty()) throw UsageError("no evaluation data given");
+  // Check the outputs before the work.
+  for (const std::filesystem::path& path : {options.csv_output, options.json_output}) {
+    if (path.empty()) continue;
+    ensure_writable_directory(path.has_parent_path() ? path.parent_path() : std::filesystem::path("."), false);
+    if (options.overwrite == false && std::filesystem::exists(path))
+      throw OutputError(file_message(path.string(), "already exists (allow overwriting to replace it)"));
+  }
+  const model::Model model = options.model.empty() ? model::load_default_model() : model::load_model(options.model);
+
+  const std::vector<TakeSource> all = find_takes(options.data);
+  // Only the actors the evaluation needs are loaded.
+  std::vector<int> fit_actors = options.baseline_actors;
+  if (fit_actors.empty()) {
+    for (int a : recorded_training_actors(model))
+      if (std::find(options.actors.begin(), options.actors.end(), a) == options.actors.end()) fit_actors.push_back(a);
+  }
+  std::vector<TakeSource> needed = select_actors(all, options.actors, true);
+  const std::vector<TakeSource> fit = fit_actors.empty() ? select_actors(all, options.actors, false)
+                                                         : select_actors(all, fit_actors, true);
+  needed.insert(needed.end(), fit.begin(), fit.end());
+  if (needed.empty()) throw UsageError("the data hold no take of the actors asked for");
+  const Dataset data = load_dataset(needed, model.spec.aus, model.spec.features, progress);
+
+  EvaluationReport report = evaluate(model, data, options.actors, progress, fit_actors, options.threads);
+  report.model = options.model.empty() ? std::string("built-in default") : options.model.string();
+  const Overwrite overwrite = options.overwrite ? Overwrite::allow : Overwrite::refuse;
+  if (!options.csv_output.empty()) write_text_file(format_csv(report), options.csv_output, overwrite);
+  if (!options.json_output.empty()) write_text_file(to_json(report).dump(2) + "\n", options.json_output, overwrite);
+  return report;
+}
+
+std::string format_table(const EvaluationReport& report) {
+  std::int64_t frames = 0;
+  if (!report.rows.empty()) frames = report.rows.front().metrics.frames;
+  std::ostringstream out;
+  out << "Evaluation of " << (report.model.empty() ? std::string("the model") : report.model) << " on actors "
+      << join(report.actors) << " (" << report.takes << " takes, " << frames << " valid frames); baselines fitted on actors "
+      << join(report.baseline_actors) << "\n";
+  out << "AU scale 0-5. r, CCC: per-clip mean and pooled over all frames. vel RMSE: error of frame-to-frame change.\n";
+  out << "jitter: mean |second difference| of the prediction; truth jitter is OpenFace's own.\n\n";
+  char header[256];
+  std::snprintf(header, sizeof header, "%-5s %-14s %6s %6s %7s %7s %8s %8s %8s %7s %7s\n", "AU", "predictor", "MAE",
+                "RMSE", "r clip", "r pool", "CCC clip", "CCC pool", "vel RMSE", "jitter", "truth j");
+  out << header;
+  for (const EvaluationRow& row : report.rows) {
+    const AuMetrics& m = row.metrics;
+    char name[64];
+    std::snprintf(name, sizeof name, "%-5s %-14s", row.au.c_str(), row.predictor.c_str());
+    out << name << cell(m.mae, 7, 3) << cell(m.rmse, 7, 3) << cell(m.pearson_clip_mean, 8, 3) << cell(m.pearson, 8, 3)
+        << cell(m.ccc_clip_mean, 9, 3) << cell(m.ccc, 9, 3) << cell(m.velocity_rmse, 9, 3)
+        << cell(m.jitter_predicted, 8, 3) << cell(m.jitter_truth, 8, 3) << "\n";
+  }
+  return out.str();
+}
+
+std::string format_csv(const EvaluationReport& report) {
+  std::ostringstream out;
+  out << "au,predictor,clips,frames,mae,rmse,pearson,ccc,mae_clip_mean,rmse_clip_mean,pearson_clip_mean,"
+         "ccc_clip_mean,velocity_rmse,jitter_predicted,jitter_truth\n";
+  for (const EvaluationRow& row : report.rows) {
+    const AuMetrics& m = row.metrics;
+    out << row.au << ',' << row.predictor << ',' << m.clips << ',' << m.frames;
+    for (double v : {m.mae, m.rmse, m.pearson, m.ccc, m.mae_clip_mean, m.rmse_clip_mean, m.pearson_clip_mean,
+                     m.ccc_clip_mean, m.velocity_rmse, m.jitter_predicted, m.jitter_truth})
+      out << ',' << csv_value(v);
+    out << '\n';
+  }
+  return out.str();
+}
+
+nlohmann::json to_json(const AuMetrics& m) {
+  return {{"clips", m.clips},
+          {"frames", m.frames},
+          {"mae", finite_or_null(m.mae)},
+          {"rmse", finite_or_null(m.rmse)},
+          {"pearson", finite_or_null(m.pearson)},
+          {"ccc", finite_or_null(m.ccc)},
+          {"mae_clip_mean", finite_or_null(m.mae_clip_mean)},
+          {"rmse_clip_mean", finite_or_null(m.rmse_clip_mean)},
+          {"pearson_clip_mean", finite_or_null(m.pearson_clip_mean)},
+          {"ccc_clip_mean", finite_or_null(m.ccc_clip_mean)},
+          {"velocity_rmse", finite_or_null(m.velocity_rmse)},
+          {"jitter_predicted", finite_or_null(m.jitter_predicted)},
+          {"jitter_truth", finite_or_null(m.jitter_truth)}};
+}
+
+nlohmann::json to_json(const EvaluationReport& report) {
+  nlohmann::json aus = nlohmann::json::object();
+  for (const EvaluationRow& row : report.rows) aus[row.au][row.predictor] = to_json(row.metrics);
+  return {{"model", report.model},
+          {"actors", report.actors},
+          {"baseline_actors", report.baseline_actors},
+          {"takes", report.takes},
+          {"aus", aus}};
+}
+
+void write_text_file(const std::string& text, const std::filesystem::path& path, Overwrite overwrite) {
+  AtomicOutput out(path, overwrite);
+  {
+    std::ofstream file(out.temp_path(), std::ios::binary);
+    file << text;
+    file.flush();
+    if (!file) throw OutputError(file_message(path.string(), "cannot write"));
+  }
+  out.commit();
+}
+
+}  // namespace voiceface::train

@@ -1,0 +1,240 @@
+// The predictor: right frame counts on real takes, robustness to odd inputs, and the
+// shared per-frame computation giving what the plain windowed network gives.
+#include "model/predictor.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "audio/decode.h"
+#include "audio/resample.h"
+#include "common/error.h"
+#include "support/test_support.h"
+
+namespace voiceface::model {
+namespace {
+
+using voiceface::testing::ScratchDir;
+
+// A random-init model that went through a file, as a trained one would.
+Model saved_and_loaded(Architecture arch, int window_ms, const ScratchDir& dir) {
+  torch::manual_seed(21);
+  ModelSpec spec;
+  spec.arch = arch;
+  spec.features.window_ms = window_ms;
+  spec.aus = {"AU06", "AU12", "AU25", "AU26"};
+  Model m = make_model(spec);
+  // Centre the de-normalized outputs inside 0-5 so clamping does not hide differences.
+  m.targets.mean = {2.5f, 2.5f, 2.5f, 2.5f};
+  m.targets.stddev = {4.0f, 4.0f, 4.0f, 4.0f};
+  const auto path = dir / (to_string(arch) + ".vfm");
+  save_model(m, path);
+  return load_model(path);
+}
+
+AudioClip first_take() { return decode_audio(voiceface::testing::ravdess_takes().at(0).audio); }
+
+// sox-converted copy of the first RAVDESS take: a real file at another rate / layout.
+AudioClip converted_take(const ScratchDir& dir, const std::string& name, const std::vector<std::string>& effects) {
+  const auto out = dir / name;
+  std::vector<std::string> args{voiceface::testing::ravdess_takes().at(0).audio.string(), out.string()};
+  args.insert(args.end(), effects.begin(), effects.end());
+  const auto r = voiceface::testing::run_program("sox", args);
+  if (r.exit_code != 0) throw std::runtime_error("sox failed: " + r.err);
+  return decode_audio(out);
+}
+
+void expect_valid_track(const AuTrack& track, const AudioClip& clip, FrameRate fps) {
+  EXPECT_EQ(track.frames(), fps.frames_covering(clip.duration_seconds()));
+  EXPECT_EQ(track.rate(), fps);
+  EXPECT_EQ(track.au_names(), (std::vector<std::string>{"AU06", "AU12", "AU25", "AU26"}));
+  for (std::int64_t f = 0; f < track.frames(); ++f) {
+    ASSERT_TRUE(track.valid(f));
+    for (std::size_t a = 0; a < 4; ++a) {
+      const float v = track.value(f, a);
+      ASSERT_TRUE(std::isfinite(v));
+      ASSERT_GE(v, 0.0f);
+      ASSERT_LE(v, 5.0f);
+    }
+  }
+}
+
+TEST(Predictor, RealTakeGivesOneFramePerVideoFrame) {
+  ScratchDir dir;
+  const AudioClip clip = first_take();
+  NullProgress quiet;
+  for (const Architecture arch : all_architectures()) {
+    const Model m = saved_and_loaded(arch, 520, dir);
+    for (const FrameRate fps : {FrameRate{30, 1}, FrameRate{30000, 1001}, FrameRate{25, 1}}) {
+      PredictOptions options;
+      options.fps = fps;
+      options.threads = 2;
+      const AuTrack track = predict_track(m, clip, options, quiet);
+      expect_valid_track(track, clip, fps);
+      EXPECT_NEAR(static_cast<double>(track.frames()), clip.duration_seconds() * fps.fps(), 1.0);
+    }
+  }
+}
+
+// The shared path (frame stage once per audio frame, windows sliced from it, batched)
+// against the plain one: copy_window + forward() per output frame.
+TEST(Predictor, SharedFrameStageMatchesPlainWindowedForward) {
+  ScratchDir dir;
+  const AudioClip clip = first_take();
+  auto features = features::autocorrelation_frames(to_analysis(clip), features::FeatureConfig{});
+  // The first 1.2 s of speech are enough (windows padded at both ends, many batches) and
+  // keep the plain per-window forward of the big CNNs affordable.
+  const double seconds = 1.2;
+  features.count = 150;
+  features.values.resize(150 * 32);
+  NullProgress quiet;
+  for (const Architecture arch : all_architectures()) {
+    for (const int window_ms : {520, 1040}) {
+      const Model m = saved_and_loaded(arch, window_ms, dir);
+      auto config = features.config;
+      config.window_ms = window_ms;
+      auto f = features;
+      f.config = config;
+      PredictOptions options;
+      options.fps = FrameRate{30000, 1001};
+      options.batch = 7;  // many batches, so batch edges are exercised
+      const std::int64_t frames = options.fps.frames_covering(seconds);
+      const AuTrack shared = predict_track(m, f, frames, options, quiet);
+
+      const std::int64_t T = config.window_frames();
+      torch::Tensor windows = torch::empty({frames, 1, T, 32});
+      for (std::int64_t n = 0; n < frames; ++n)
+        features::copy_window(f, features::window_start(options.fps.time_of(n), config),
+                              windows.data_ptr<float>() + n * T * 32);
+      torch::NoGradGuard no_grad;
+      m.network->eval();
+      const torch::Tensor plain = m.network->forward(windows);
+      double max_diff = 0.0, spread = 0.0;
+      for (std::int64_t n = 0; n < frames; ++n)
+        for (std::size_t a = 0; a < 4; ++a) {
+          const float expected = std::clamp(plain[n][static_cast<std::int64_t>(a)].item<float>() * 4.0f + 2.5f, 0.0f, 5.0f);
+          max_diff = std::max(max_diff, static_cast<double>(std::abs(shared.value(n, a) - expected)));
+          if (n > 0) spread += std::abs(shared.value(n, a) - shared.value(n - 1, a));
+        }
+      EXPECT_LT(max_diff, 1e-4) << to_string(arch) << " " << window_ms;
+      EXPECT_GT(spread, 0.0) << to_string(arch) << ": the outputs vary over the take";
+
+      PredictOptions one_batch = options;
+      one_batch.batch = 4096;
+      one_batch.threads = 1;
+      const AuTrack whole = predict_track(m, f, frames, one_batch, quiet);
+      for (std::int64_t n = 0; n < frames; ++n)
+        for (std::size_t a = 0; a < 4; ++a) ASSERT_NEAR(whole.value(n, a), shared.value(n, a), 1e-4);
+    }
+  }
+}
+
+TEST(Predictor, OddInputsWork) {
+  ScratchDir dir;
+  const Model m = saved_and_loaded(Architecture::cnn_bilstm, 1040, dir);
+  NullProgress quiet;
+  PredictOptions options;
+  options.threads = 2;
+
+  AudioClip shorter;  // 0.1 s: far shorter than a 1040 ms window
+  shorter.source = "short";
+  shorter.sample_rate = 48000;
+  shorter.channels = 1;
+  const AudioClip take = first_take();
+  shorter.samples.assign(take.samples.begin() + 48000, take.samples.begin() + 52800);
+  expect_valid_track(predict_track(m, shorter, options, quiet), shorter, options.fps);
+  EXPECT_EQ(predict_track(m, shorter, options, quiet).frames(), 3);
+
+  AudioClip tiny = shorter;  // under one 16 ms analysis frame
+  tiny.samples.resize(100);
+  expect_valid_track(predict_track(m, tiny, options, quiet), tiny, options.fps);
+
+  AudioClip silence;
+  silence.source = "silence";
+  silence.sample_rate = 44100;
+  silence.channels = 2;
+  silence.samples.assign(2 * 44100 * 2, 0.0f);
+  const AuTrack quiet_track = predict_track(m, silence, options, quiet);
+  expect_valid_track(quiet_track, silence, options.fps);
+  // Silence everywhere gives the same input for every frame away from the ends.
+  EXPECT_NEAR(quiet_track.value(20, 0), quiet_track.value(40, 0), 1e-5);
+
+  for (const auto& [name, effects] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"8k.wav", {"rate", "8000"}},
+           {"96k.wav", {"rate", "96000"}},
+           {"stereo.wav", {"channels", "2"}},
+           {"8k-stereo.flac", {"rate", "8000", "channels", "2"}}}) {
+    const AudioClip clip = converted_take(dir, name, effects);
+    expect_valid_track(predict_track(m, clip, options, quiet), clip, options.fps);
+  }
+
+  AudioClip empty;
+  empty.source = "empty.wav";
+  empty.sample_rate = 16000;
+  empty.channels = 1;
+  EXPECT_EQ(predict_track(m, empty, options, quiet).frames(), 0);
+  AudioClip broken;
+  broken.source = "broken.wav";
+  try {
+    predict_track(m, broken, options, quiet);
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("broken.wav: ", 0), 0u) << e.what();
+  }
+}
+
+TEST(Predictor, OutputsAreClampedAndDeNormalized) {
+  ScratchDir dir;
+  Model m = saved_and_loaded(Architecture::lstm, 520, dir);
+  const AudioClip clip = first_take();
+  NullProgress quiet;
+  PredictOptions options;
+  m.targets.mean = {100.0f, -100.0f, 1.25f, 1.25f};
+  m.targets.stddev = {1.0f, 1.0f, 1e-6f, 1e-6f};
+  const AuTrack track = predict_track(m, clip, options, quiet);
+  for (std::int64_t f = 0; f < track.frames(); ++f) {
+    ASSERT_EQ(track.value(f, 0), 5.0f);
+    ASSERT_EQ(track.value(f, 1), 0.0f);
+    ASSERT_NEAR(track.value(f, 2), 1.25f, 1e-3f);  // a tiny deviation leaves the mean
+  }
+}
+
+TEST(Predictor, ReportsProgressAndRefusesMismatchedFeatures) {
+  struct Recorder : ProgressSink {
+    std::string step;
+    long total = -1, last = -1;
+    int ends = 0;
+    void begin(const std::string& s, long t) override { step = s, total = t; }
+    void advance(long done) override { last = done; }
+    void end() override { ++ends; }
+  } progress;
+  ScratchDir dir;
+  const Model m = saved_and_loaded(Architecture::lstm, 520, dir);
+  const AudioClip clip = first_take();
+  const AuTrack track = predict_track(m, clip, PredictOptions{}, progress);
+  EXPECT_EQ(progress.step, "predict");
+  EXPECT_EQ(progress.total, track.frames());
+  EXPECT_EQ(progress.last, track.frames());
+  EXPECT_EQ(progress.ends, 1);
+
+  features::FeatureConfig other;
+  other.window_ms = 1040;
+  features::AutocorrelationFrames f;
+  f.config = other;
+  EXPECT_THROW(predict_track(m, f, 10, PredictOptions{}, progress), UsageError);
+  PredictOptions bad;
+  bad.threads = -1;
+  EXPECT_THROW(predict_track(m, clip, bad, progress), UsageError);
+}
+
+TEST(Predictor, LeavesATrainingNetworkTraining) {
+  ScratchDir dir;
+  const Model m = saved_and_loaded(Architecture::lstm, 520, dir);
+  m.network->train();
+  NullProgress quiet;
+  predict_track(m, first_take(), PredictOptions{}, quiet);
+  EXPECT_TRUE(m.network->is_training());
+}
+
+}  // namespace
+}  // namespace voiceface::model
