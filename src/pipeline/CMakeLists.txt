@@ -1,1 +1,6 @@
-# filled in by the pipeline stage
+add_library(voiceface_pipeline STATIC image_io.cpp render_job.cpp track_source.cpp)
+add_library(voiceface::pipeline ALIAS voiceface_pipeline)
+target_link_libraries(voiceface_pipeline
+  PUBLIC voiceface::common voiceface::audio voiceface::track voiceface::render voiceface::model
+  PRIVATE voiceface::mux PkgConfig::OIIO)
+voiceface_warnings(voiceface_pipeline)

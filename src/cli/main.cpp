@@ -1,0 +1,71 @@
+// voiceface: speech in, talking cartoon face video out.
+// This file only parses the command line, runs one command and turns its failure into
+// an exit code; the work happens in the libraries (see docs/architecture.md).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "cli/commands.h"
+#include "common/error.h"
+
+namespace {
+
+// Documented in docs/cli.md; tests check each.
+enum ExitCode { kDone = 0, kInternal = 1, kUsage = 2, kBadInput = 3, kCannotWrite = 4 };
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace voiceface;
+  using namespace voiceface::cli;
+
+  CLI::App app{"voiceface: speech to a talking cartoon face video (MP4, H.264 + AAC)"};
+  app.set_version_flag("--version", std::string("voiceface ") + VOICEFACE_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough();
+
+  GlobalArgs global;
+  app.add_option("--progress", global.progress, "progress on stderr: auto (a bar on a terminal), bar, json, none")
+      ->check(CLI::IsMember({"auto", "bar", "json", "none"}))
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", global.quiet, "print nothing but errors");
+  app.add_option("--threads", global.threads, "CPU threads for prediction and encoding (0 = all cores)")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
+
+  const auto commands = register_commands(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help/version (code 0) or the parse error
+    return code == 0 ? kDone : kUsage;
+  }
+
+  Reporter reporter(global);
+  const auto started = std::chrono::steady_clock::now();
+  try {
+    for (const auto& command : commands) {
+      if (!command.app->parsed()) continue;
+      reporter.started(command.app->get_name(), command.describe_input());
+      const std::string output = command.run(global, reporter);
+      reporter.done(output, std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+      return kDone;
+    }
+    return kUsage;
+  } catch (const UsageError& e) {
+    reporter.failed(kUsage, describe(e));
+    return kUsage;
+  } catch (const InputError& e) {
+    reporter.failed(kBadInput, describe(e));
+    return kBadInput;
+  } catch (const OutputError& e) {
+    reporter.failed(kCannotWrite, describe(e));
+    return kCannotWrite;
+  } catch (const std::exception& e) {
+    reporter.failed(kInternal, "internal error: " + describe(e));
+    return kInternal;
+  }
+}

@@ -1,0 +1,149 @@
+// `voiceface train` and `voiceface evaluate`: thin wrappers over src/train.
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "common/error.h"
+#include "model/network.h"
+#include "train/evaluate.h"
+#include "train/trainer.h"
+
+namespace voiceface::cli {
+namespace {
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) items.push_back(item);
+  return items;
+}
+
+std::vector<int> parse_actors(const std::string& text, const std::string& option) {
+  std::vector<int> actors;
+  for (const auto& item : split_list(text)) {
+    try {
+      std::size_t used = 0;
+      const int actor = std::stoi(item, &used);
+      if (used != item.size() || actor < 1 || actor > 99) throw std::invalid_argument(item);
+      actors.push_back(actor);
+    } catch (const std::logic_error&) {
+      throw UsageError(option + ": '" + item + "' is not an actor number (1-99)");
+    }
+  }
+  return actors;
+}
+
+std::string join_command_line(const CLI::App& cmd) {
+  std::string line = "voiceface " + cmd.get_name();
+  for (const auto* option : cmd.get_options()) {
+    if (option->count() == 0 || option->get_name() == "--help") continue;
+    for (const auto& value : option->results()) line += " " + option->get_name() + " " + value;
+  }
+  return line;
+}
+
+struct TrainArgs {
+  std::string data, arch = "cnn-lstm", aus = "AU06,AU12,AU25,AU26", val_actors = "17,18,19,20", train_actors;
+  int window_ms = 1040, epochs = 30, batch = 32;
+  double learning_rate = 1e-3;
+  std::uint64_t seed = 1;
+  std::string output, log, resume;
+  bool overwrite = false;
+};
+
+struct EvaluateArgs {
+  std::string model, data, actors = "17,18,19,20", baseline_actors, csv, json;
+  bool overwrite = false;
+};
+
+}  // namespace
+
+void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
+  {
+    auto args = std::make_shared<TrainArgs>();
+    auto* cmd = app.add_subcommand("train", "train a model on speech with OpenFace AU tracks");
+    cmd->add_option("--data", args->data, "RAVDESS-layout directory (audio/, openface/) or a manifest CSV")->required();
+    cmd->add_option("--arch", args->arch, "network: cnn, lstm, cnn-lstm (the paper's), or cnn-bilstm")->capture_default_str();
+    cmd->add_option("--window-ms", args->window_ms, "audio window per frame")->check(CLI::IsMember({520, 1040}))->capture_default_str();
+    cmd->add_option("--aus", args->aus, "AUs to learn, comma-separated")->capture_default_str();
+    cmd->add_option("--epochs", args->epochs, "epochs in total (a resumed run continues to this)")->check(CLI::Range(1, 100000))->capture_default_str();
+    cmd->add_option("--batch", args->batch, "consecutive-frame pairs per minibatch")->check(CLI::Range(1, 4096))->capture_default_str();
+    cmd->add_option("--val-actors", args->val_actors, "validation actors, comma-separated")->capture_default_str();
+    cmd->add_option("--train-actors", args->train_actors, "training actors (default: every other actor)");
+    cmd->add_option("--lr", args->learning_rate, "Adam learning rate")->capture_default_str();
+    cmd->add_option("--seed", args->seed, "seed for initialization and shuffling")->capture_default_str();
+    cmd->add_option("-o,--output", args->output, "the best model (by validation loss), .vfm")->required();
+    cmd->add_option("--log", args->log, "per-epoch CSV log (train/validation position and motion terms, seconds)");
+    cmd->add_option("--resume", args->resume, "continue from a checkpoint (OUTPUT.last.vfm) or a model file");
+    cmd->add_flag("-y,--overwrite", args->overwrite, "replace existing model, log and checkpoint files");
+    commands.push_back({cmd,
+                        [args, cmd](const GlobalArgs& global, Reporter& reporter) {
+                          train::TrainOptions options;
+                          options.data = args->data;
+                          options.arch = model::parse_architecture(args->arch);
+                          options.window_ms = args->window_ms;
+                          options.aus = split_list(args->aus);
+                          if (options.aus.empty()) throw UsageError("--aus: no AU given");
+                          options.epochs = args->epochs;
+                          options.batch = args->batch;
+                          options.val_actors = parse_actors(args->val_actors, "--val-actors");
+                          options.train_actors = parse_actors(args->train_actors, "--train-actors");
+                          options.learning_rate = args->learning_rate;
+                          options.seed = args->seed;
+                          options.threads = global.threads;
+                          options.output = args->output;
+                          options.log_csv = args->log;
+                          options.resume = args->resume;
+                          options.overwrite = args->overwrite;
+                          options.command_line = join_command_line(*cmd);
+                          options.on_epoch = [&reporter](const train::EpochRecord& e) {
+                            char line[200];
+                            std::snprintf(line, sizeof line,
+                                          "epoch %d: train P %.4f M %.4f | val P %.4f M %.4f | score %.4f%s | %.1f s",
+                                          e.epoch, e.train_position, e.train_motion, e.val_position, e.val_motion,
+                                          e.score, e.best ? " (best)" : "", e.seconds);
+                            reporter.note(line);
+                          };
+                          const train::TrainResult result = train::train_model(options, reporter.progress());
+                          char summary[200];
+                          std::snprintf(summary, sizeof summary, "best epoch %d (score %.4f), %.1f s per epoch",
+                                        result.best_epoch, result.best_score, result.seconds_per_epoch);
+                          reporter.note(summary);
+                          return result.model_path.string();
+                        },
+                        [args] { return args->data; }});
+  }
+  {
+    auto args = std::make_shared<EvaluateArgs>();
+    auto* cmd = app.add_subcommand("evaluate", "per-AU metrics of a model on held-out actors, beside baselines");
+    cmd->add_option("--model", args->model, "model file (default: the built-in model)");
+    cmd->add_option("--data", args->data, "RAVDESS-layout directory or a manifest CSV")->required();
+    cmd->add_option("--actors", args->actors, "actors to evaluate on, comma-separated")->capture_default_str();
+    cmd->add_option("--baseline-actors", args->baseline_actors,
+                    "actors the baselines are fitted on (default: the model's training actors)");
+    cmd->add_option("--csv", args->csv, "also write the table as CSV");
+    cmd->add_option("--json", args->json, "also write the report as JSON");
+    cmd->add_flag("-y,--overwrite", args->overwrite, "replace existing CSV/JSON files");
+    commands.push_back({cmd,
+                        [args](const GlobalArgs& global, Reporter& reporter) {
+                          train::EvaluateOptions options;
+                          options.model = args->model;
+                          options.data = args->data;
+                          options.actors = parse_actors(args->actors, "--actors");
+                          options.baseline_actors = parse_actors(args->baseline_actors, "--baseline-actors");
+                          options.csv_output = args->csv;
+                          options.json_output = args->json;
+                          options.overwrite = args->overwrite;
+                          options.threads = global.threads;
+                          const train::EvaluationReport report = train::run_evaluation(options, reporter.progress());
+                          std::cout << train::format_table(report) << std::flush;  // the data: stdout
+                          return args->csv.empty() ? args->json : args->csv;
+                        },
+                        [args] { return args->data; }});
+  }
+}
+
+}  // namespace voiceface::cli

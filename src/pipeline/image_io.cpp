@@ -1,0 +1,63 @@
+#include "pipeline/image_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "common/error.h"
+
+namespace voiceface {
+namespace fs = std::filesystem;
+
+cv::Mat read_image_bgr(const fs::path& path) {
+  if (!fs::exists(path)) throw InputError(file_message(path.string(), "image file does not exist"));
+  auto input = OIIO::ImageInput::open(path.string());
+  if (!input) throw InputError(file_message(path.string(), "cannot read image: " + OIIO::geterror()));
+  const OIIO::ImageSpec& spec = input->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+    throw InputError(file_message(path.string(), "image has no pixels"));
+  const int channels = std::min(spec.nchannels, 4);
+  cv::Mat pixels(spec.height, spec.width, CV_8UC(channels));
+  if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, pixels.data))
+    throw InputError(file_message(path.string(), "cannot decode image: " + input->geterror()));
+  input->close();
+
+  cv::Mat bgr;
+  switch (channels) {
+    case 1: cv::cvtColor(pixels, bgr, cv::COLOR_GRAY2BGR); break;
+    case 2: {  // grey + alpha
+      std::vector<cv::Mat> planes;
+      cv::split(pixels, planes);
+      cv::Mat grey;
+      cv::multiply(planes[0], planes[1], grey, 1.0 / 255.0);
+      cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+      break;
+    }
+    case 3: cv::cvtColor(pixels, bgr, cv::COLOR_RGB2BGR); break;
+    default: {  // RGBA: composite over black so transparent areas read as the dark edge
+      std::vector<cv::Mat> planes;
+      cv::split(pixels, planes);
+      for (int c = 0; c < 3; ++c) cv::multiply(planes[c], planes[3], planes[c], 1.0 / 255.0);
+      cv::merge(std::vector<cv::Mat>{planes[2], planes[1], planes[0]}, bgr);
+      break;
+    }
+  }
+  return bgr;
+}
+
+void write_image(const cv::Mat& bgr, const fs::path& path, Overwrite overwrite) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  AtomicOutput output(path, overwrite);
+  auto out = OIIO::ImageOutput::create(output.temp_path().string());
+  if (!out) throw OutputError(file_message(path.string(), "no image writer for this extension: " + OIIO::geterror()));
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  const OIIO::ImageSpec spec(rgb.cols, rgb.rows, 3, OIIO::TypeDesc::UINT8);
+  if (!out->open(output.temp_path().string(), spec) ||
+      !out->write_image(OIIO::TypeDesc::UINT8, rgb.data, 3, static_cast<OIIO::stride_t>(rgb.step)) ||
+      !out->close())
+    throw OutputError(file_message(path.string(), "cannot write image: " + out->geterror()));
+  output.commit();
+}
+
+}  // namespace voiceface

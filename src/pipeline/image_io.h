@@ -1,0 +1,21 @@
+#pragma once
+// Image files through OpenImageIO: background images in, PNG frames and contact sheets
+// out. The renderer works on cv::Mat (8-bit BGR); this is the only place that touches
+// image file formats.
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+
+#include "common/atomic_output.h"
+
+namespace voiceface {
+
+// Any format OpenImageIO reads (PNG, JPEG, TIFF, EXR, ...), as 8-bit BGR. Grey images are
+// expanded, alpha is composited over black. Throws InputError naming the file.
+cv::Mat read_image_bgr(const std::filesystem::path& path);
+
+// Writes an 8-bit BGR image; the format follows the extension (.png, .jpg, .tif, ...).
+// Written to a temporary file and renamed, so a failed write leaves nothing behind.
+void write_image(const cv::Mat& bgr, const std::filesystem::path& path, Overwrite overwrite);
+
+}  // namespace voiceface

@@ -1,0 +1,173 @@
+#include "pipeline/render_job.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <system_error>
+
+#include "common/error.h"
+#include "mux/mp4_writer.h"
+#include "pipeline/image_io.h"
+#include "render/contact_sheet.h"
+
+namespace voiceface {
+namespace fs = std::filesystem;
+
+namespace {
+
+// A directory of PNG frames is written as a hidden sibling and moved into place when
+// complete, so an interrupted run leaves no directory that looks finished.
+class PngDirectory {
+public:
+  PngDirectory(fs::path target, Overwrite overwrite) : target_(std::move(target)), overwrite_(overwrite) {
+    std::error_code ec;
+    if (fs::exists(target_, ec)) {
+      if (!fs::is_directory(target_, ec)) throw OutputError(file_message(target_.string(), "exists and is not a directory"));
+      if (!fs::is_empty(target_, ec) && overwrite_ == Overwrite::refuse)
+        throw OutputError(file_message(target_.string(), "is not empty (pass --overwrite to replace its frames)"));
+    }
+    const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+    ensure_writable_directory(parent, false);
+    temp_ = parent / ("." + target_.filename().string() + ".part-" + std::to_string(::getpid()));
+    fs::remove_all(temp_, ec);
+    fs::create_directory(temp_, ec);
+    if (ec) throw OutputError(file_message(temp_.string(), "cannot create directory: " + ec.message()));
+  }
+  ~PngDirectory() {
+    if (!committed_) {
+      std::error_code ec;
+      fs::remove_all(temp_, ec);
+    }
+  }
+  static std::string frame_name(std::int64_t n) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(n + 1));
+    return name;
+  }
+  void write(std::int64_t n, const cv::Mat& frame) { write_image(frame, temp_ / frame_name(n), Overwrite::refuse); }
+  void commit() {
+    std::error_code ec;
+    if (fs::exists(target_, ec)) {
+      // Existing directory (empty, or overwrite allowed): move the frames in one by one,
+      // replacing same-named frames and leaving the user's other files alone.
+      for (const auto& entry : fs::directory_iterator(temp_)) {
+        fs::rename(entry.path(), target_ / entry.path().filename(), ec);
+        if (ec) throw OutputError(file_message(target_.string(), "cannot move frames into place: " + ec.message()));
+      }
+      fs::remove(temp_, ec);
+    } else {
+      fs::rename(temp_, target_, ec);
+      if (ec) throw OutputError(file_message(target_.string(), "cannot move frames into place: " + ec.message()));
+    }
+    committed_ = true;
+  }
+
+private:
+  fs::path target_, temp_;
+  Overwrite overwrite_;
+  bool committed_ = false;
+};
+
+std::string format_time(double seconds) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f s", seconds);
+  return text;
+}
+
+}  // namespace
+
+void check_outputs(const OutputOptions& outputs) {
+  // AtomicOutput's constructor performs exactly the checks a real write would.
+  if (outputs.video) AtomicOutput probe(*outputs.video, outputs.overwrite);
+  if (outputs.contact_sheet) AtomicOutput probe(*outputs.contact_sheet, outputs.overwrite);
+  if (outputs.png_dir) {
+    std::error_code ec;
+    if (fs::exists(*outputs.png_dir, ec) && !fs::is_directory(*outputs.png_dir, ec))
+      throw OutputError(file_message(outputs.png_dir->string(), "exists and is not a directory"));
+    if (fs::exists(*outputs.png_dir, ec) && !fs::is_empty(*outputs.png_dir, ec) && outputs.overwrite == Overwrite::refuse)
+      throw OutputError(file_message(outputs.png_dir->string(), "is not empty (pass --overwrite to replace its frames)"));
+    const fs::path parent = outputs.png_dir->has_parent_path() ? outputs.png_dir->parent_path() : fs::path(".");
+    ensure_writable_directory(parent, false);
+  }
+}
+
+void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, cv::Size size,
+                   const FrameFunction& draw, const OutputOptions& outputs, ProgressSink& progress) {
+  if (!outputs.has_any()) throw UsageError("nothing to write");
+  if (frames <= 0) throw InputError(file_message(audio.source, "audio is too short for a single video frame"));
+
+  std::optional<AtomicOutput> video_file;
+  std::optional<mux::Mp4Writer> video;
+  if (outputs.video) {
+    video_file.emplace(*outputs.video, outputs.overwrite);
+    mux::VideoSettings settings;
+    settings.width = size.width;
+    settings.height = size.height;
+    settings.fps = rate;
+    settings.crf = outputs.crf;
+    settings.preset = outputs.preset;
+    settings.threads = outputs.threads;
+    video.emplace(video_file->temp_path(), settings, audio);
+  }
+  std::optional<PngDirectory> png_dir;
+  if (outputs.png_dir) png_dir.emplace(*outputs.png_dir, outputs.overwrite);
+
+  // Contact sheet: evenly spaced frames, the first and the last included.
+  std::vector<std::int64_t> sheet_frames;
+  std::vector<cv::Mat> sheet_tiles;
+  std::vector<std::string> sheet_captions;
+  if (outputs.contact_sheet) {
+    const int count = static_cast<int>(std::min<std::int64_t>(std::max(outputs.contact_sheet_frames, 1), frames));
+    for (int i = 0; i < count; ++i)
+      sheet_frames.push_back(count == 1 ? 0 : static_cast<std::int64_t>(i) * (frames - 1) / (count - 1));
+  }
+
+  progress.begin(video ? "render+encode" : "render", static_cast<long>(frames));
+  std::size_t next_sheet = 0;
+  for (std::int64_t n = 0; n < frames; ++n) {
+    const cv::Mat& frame = draw(n);
+    CV_Assert(frame.type() == CV_8UC3 && frame.size() == size);
+    if (video) video->write_frame(frame.data, frame.step);
+    if (png_dir) png_dir->write(n, frame);
+    while (next_sheet < sheet_frames.size() && sheet_frames[next_sheet] == n) {
+      sheet_tiles.push_back(frame.clone());
+      sheet_captions.push_back("frame " + std::to_string(n + 1) + "  " + format_time(rate.time_of(n)));
+      ++next_sheet;
+    }
+    progress.advance(static_cast<long>(n + 1));
+  }
+  if (video) video->finish();
+  progress.end();
+
+  // Everything is complete: move the outputs into place.
+  if (video) {
+    video.reset();  // closes the file
+    video_file->commit();
+  }
+  if (png_dir) png_dir->commit();
+  if (outputs.contact_sheet) {
+    const int columns = sheet_tiles.size() <= 4 ? static_cast<int>(sheet_tiles.size()) : 4;
+    write_image(render::contact_sheet(sheet_tiles, sheet_captions, columns), *outputs.contact_sheet, outputs.overwrite);
+  }
+}
+
+void render_face_video(const AudioClip& audio, const AuTrack& track, cv::Size size, const FaceLook& look,
+                       const OutputOptions& outputs, ProgressSink& progress) {
+  render::FaceRenderer renderer(size, look.style, look.gains, look.blink_seed,
+                                look.background ? &*look.background : nullptr);
+  write_outputs(audio, track.rate(), track.frames(), size,
+                [&](std::int64_t n) -> const cv::Mat& { return renderer.render(track, n); }, outputs, progress);
+}
+
+void render_comparison_video(const AudioClip& audio, const std::vector<render::LabelledTrack>& tracks,
+                             cv::Size size, const FaceLook& look, const OutputOptions& outputs,
+                             ProgressSink& progress) {
+  if (tracks.empty()) throw UsageError("nothing to compare");
+  render::CompareRenderer renderer(size, tracks, look.style, look.gains, look.blink_seed,
+                                   look.background ? &*look.background : nullptr);
+  const AuTrack& first = tracks.front().track;
+  write_outputs(audio, first.rate(), first.frames(), size,
+                [&](std::int64_t n) -> const cv::Mat& { return renderer.render(n); }, outputs, progress);
+}
+
+}  // namespace voiceface

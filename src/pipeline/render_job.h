@@ -1,0 +1,65 @@
+#pragma once
+// The render stage's orchestration: turn a function "frame n -> image" into the outputs
+// the user asked for (an MP4 with the original audio, a directory of PNG frames, a
+// contact sheet of sampled frames), with progress, each output written to a temporary
+// name and moved into place only when complete.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "audio/audio_clip.h"
+#include "common/atomic_output.h"
+#include "common/frame_rate.h"
+#include "common/progress.h"
+#include "render/compare_layout.h"
+#include "render/face_renderer.h"
+#include "track/au_track.h"
+
+namespace voiceface {
+
+struct OutputOptions {
+  std::optional<std::filesystem::path> video;          // MP4
+  std::optional<std::filesystem::path> png_dir;        // frame_000001.png ...
+  std::optional<std::filesystem::path> contact_sheet;  // one PNG of sampled frames
+  int contact_sheet_frames = 12;
+  Overwrite overwrite = Overwrite::refuse;
+  int crf = 20;                        // x264 quality: lower is better and larger
+  std::string preset = "veryfast";     // x264 speed/size trade-off
+  int threads = 0;                     // 0 = all cores
+  bool has_any() const { return video || png_dir || contact_sheet; }
+};
+
+// Checks every output location before any long work starts, so a typo in a path fails
+// in a second rather than after a minute of prediction. Throws OutputError.
+void check_outputs(const OutputOptions& outputs);
+
+// Renders `frames` frames at `rate` with `draw` and writes the requested outputs.
+// `draw(n)` returns the image for frame n (BGR, all the same size, even dimensions for
+// video).
+using FrameFunction = std::function<const cv::Mat&(std::int64_t frame)>;
+void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, cv::Size size,
+                   const FrameFunction& draw, const OutputOptions& outputs, ProgressSink& progress);
+
+// How the face looks; everything but the track.
+struct FaceLook {
+  render::FaceStyle style;
+  render::RigGains gains;
+  std::uint64_t blink_seed = 1;
+  std::optional<cv::Mat> background;  // scaled to cover the frame; else the style's colour
+};
+
+// One face driven by one track, over the whole audio.
+void render_face_video(const AudioClip& audio, const AuTrack& track, cv::Size size, const FaceLook& look,
+                       const OutputOptions& outputs, ProgressSink& progress);
+
+// Several labelled tracks side by side over a strip chart of their AU curves.
+void render_comparison_video(const AudioClip& audio, const std::vector<render::LabelledTrack>& tracks,
+                             cv::Size size, const FaceLook& look, const OutputOptions& outputs,
+                             ProgressSink& progress);
+
+}  // namespace voiceface

@@ -1,0 +1,48 @@
+#include "pipeline/track_source.h"
+
+#include "common/error.h"
+#include "model/predictor.h"
+#include "track/openface_csv.h"
+#include "track/retime.h"
+
+namespace voiceface {
+
+CsvTrackSource::CsvTrackSource(std::string label, std::filesystem::path path)
+    : label_(std::move(label)), path_(std::move(path)) {}
+
+AuTrack CsvTrackSource::track_for(const AudioClip&, FrameRate rate, std::int64_t frames,
+                                  ProgressSink& progress) const {
+  progress.begin("read track", 1);
+  AuTrack track = retime(read_openface_csv(path_), rate, frames);
+  progress.advance(1);
+  progress.end();
+  return track;
+}
+
+ModelTrackSource::ModelTrackSource(std::string label, std::shared_ptr<const model::Model> model, int threads)
+    : label_(std::move(label)), model_(std::move(model)), threads_(threads) {}
+
+AuTrack ModelTrackSource::track_for(const AudioClip& audio, FrameRate rate, std::int64_t frames,
+                                    ProgressSink& progress) const {
+  model::PredictOptions options;
+  options.fps = rate;
+  options.threads = threads_;
+  AuTrack predicted = model::predict_track(*model_, audio, options, progress);
+  // The predictor already yields frames_covering(duration) frames at `rate`; retiming is
+  // the identity then, and pads or trims by holding the ends if a caller asks otherwise.
+  if (predicted.frames() == frames && predicted.rate() == rate) return predicted;
+  return retime(predicted, rate, frames);
+}
+
+std::pair<std::string, std::filesystem::path> split_labelled_path(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos) {
+    const std::filesystem::path path(spec);
+    return {path.stem().string(), path};
+  }
+  if (eq == 0 || eq + 1 == spec.size())
+    throw UsageError("expected LABEL=FILE, got '" + spec + "'");
+  return {spec.substr(0, eq), std::filesystem::path(spec.substr(eq + 1))};
+}
+
+}  // namespace voiceface
