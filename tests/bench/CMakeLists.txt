@@ -19,3 +19,9 @@ voiceface_benchmark(bench_mp4_writer bench_mp4_writer.cpp
 # RAVDESS take and on a 60 s concatenation of takes.
 voiceface_benchmark(predict_bench predict_bench.cpp LIBS voiceface::model voiceface::audio)
 target_compile_definitions(predict_bench PRIVATE VOICEFACE_TEST_DATA="${VOICEFACE_TEST_DATA}")
+
+# Render + encode speed (frames/s) of the real pipeline on a RAVDESS take: FaceRenderer +
+# Mp4Writer at 512x512 and 1280x720, and the compare layout at 1280x720.
+voiceface_benchmark(pipeline_bench pipeline_bench.cpp
+  LIBS voiceface::render voiceface::mux voiceface::audio voiceface::track)
+target_compile_definitions(pipeline_bench PRIVATE VOICEFACE_TEST_DATA="${VOICEFACE_TEST_DATA}")

@@ -264,6 +264,9 @@ TEST(DefaultModel, LoadsOrExplainsItsAbsence) {
     const Model m = load_default_model();
     EXPECT_EQ(m.spec.aus, (std::vector<std::string>{"AU06", "AU12", "AU25", "AU26"}));
     EXPECT_TRUE(m.info.contains("licence")) << m.info.dump();
+    // What is built in is the committed file, byte for byte (the build tracks the file).
+    EXPECT_EQ(serialize_model(m),
+              read_bytes(voiceface::testing::source_dir() / "src/model/default/voiceface-default.vfm"));
   } else {
     try {
       load_default_model();

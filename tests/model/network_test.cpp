@@ -7,6 +7,10 @@
 #include "common/error.h"
 
 namespace voiceface::model {
+
+// Readable parameter values in test names and failure messages.
+void PrintTo(Architecture arch, std::ostream* os) { *os << to_string(arch); }
+
 namespace {
 
 ModelSpec spec_for(Architecture arch, int window_ms, std::vector<std::string> aus = {"AU06", "AU12"}) {

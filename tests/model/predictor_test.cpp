@@ -68,7 +68,7 @@ TEST(Predictor, RealTakeGivesOneFramePerVideoFrame) {
     for (const FrameRate fps : {FrameRate{30, 1}, FrameRate{30000, 1001}, FrameRate{25, 1}}) {
       PredictOptions options;
       options.fps = fps;
-      options.threads = 2;
+      options.threads = 1;  // tests share the CPU with each other: one thread each
       const AuTrack track = predict_track(m, clip, options, quiet);
       expect_valid_track(track, clip, fps);
       EXPECT_NEAR(static_cast<double>(track.frames()), clip.duration_seconds() * fps.fps(), 1.0);
@@ -98,6 +98,7 @@ TEST(Predictor, SharedFrameStageMatchesPlainWindowedForward) {
       PredictOptions options;
       options.fps = FrameRate{30000, 1001};
       options.batch = 7;  // many batches, so batch edges are exercised
+      options.threads = 2;
       const std::int64_t frames = options.fps.frames_covering(seconds);
       const AuTrack shared = predict_track(m, f, frames, options, quiet);
 
@@ -134,7 +135,7 @@ TEST(Predictor, OddInputsWork) {
   const Model m = saved_and_loaded(Architecture::cnn_bilstm, 1040, dir);
   NullProgress quiet;
   PredictOptions options;
-  options.threads = 2;
+  options.threads = 1;
 
   AudioClip shorter;  // 0.1 s: far shorter than a 1040 ms window
   shorter.source = "short";
@@ -189,6 +190,7 @@ TEST(Predictor, OutputsAreClampedAndDeNormalized) {
   const AudioClip clip = first_take();
   NullProgress quiet;
   PredictOptions options;
+  options.threads = 1;
   m.targets.mean = {100.0f, -100.0f, 1.25f, 1.25f};
   m.targets.stddev = {1.0f, 1.0f, 1e-6f, 1e-6f};
   const AuTrack track = predict_track(m, clip, options, quiet);
@@ -211,7 +213,9 @@ TEST(Predictor, ReportsProgressAndRefusesMismatchedFeatures) {
   ScratchDir dir;
   const Model m = saved_and_loaded(Architecture::lstm, 520, dir);
   const AudioClip clip = first_take();
-  const AuTrack track = predict_track(m, clip, PredictOptions{}, progress);
+  PredictOptions one_thread;
+  one_thread.threads = 1;
+  const AuTrack track = predict_track(m, clip, one_thread, progress);
   EXPECT_EQ(progress.step, "predict");
   EXPECT_EQ(progress.total, track.frames());
   EXPECT_EQ(progress.last, track.frames());
@@ -232,7 +236,9 @@ TEST(Predictor, LeavesATrainingNetworkTraining) {
   const Model m = saved_and_loaded(Architecture::lstm, 520, dir);
   m.network->train();
   NullProgress quiet;
-  predict_track(m, first_take(), PredictOptions{}, quiet);
+  PredictOptions one_thread;
+  one_thread.threads = 1;
+  predict_track(m, first_take(), one_thread, quiet);
   EXPECT_TRUE(m.network->is_training());
 }
 
