@@ -45,7 +45,11 @@ void Reporter::done(const std::string& output, double seconds) {
 }
 
 void Reporter::failed(int exit_code, const std::string& message) {
-  if (json_) json_->command_failed(exit_code, message);
+  // With JSON progress every stderr line is JSON: the error event carries the message.
+  if (json_) {
+    json_->command_failed(exit_code, message);
+    return;
+  }
   // The error line is printed even with --quiet: a silent failure helps nobody.
   std::fprintf(stderr, "voiceface: error: %s\n", message.c_str());
 }
@@ -136,6 +140,7 @@ std::string run_compare(const CompareArgs& args, const GlobalArgs& global, Repor
   std::vector<std::unique_ptr<TrackSource>> sources;
   for (const auto& spec : args.tracks) {
     auto [label, path] = split_labelled_path(spec);
+    if (path.empty()) throw UsageError("--track " + spec + ": give the track file after '=' (LABEL=FILE.csv)");
     sources.push_back(std::make_unique<CsvTrackSource>(label, path));
   }
   for (const auto& spec : args.models) {

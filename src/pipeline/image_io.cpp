@@ -22,25 +22,20 @@ cv::Mat read_image_bgr(const fs::path& path) {
     throw InputError(file_message(path.string(), "cannot decode image: " + input->geterror()));
   input->close();
 
+  // Alpha is composited over black so transparent areas read as the dark edge. OpenImageIO
+  // hands out associated (premultiplied) alpha whatever the file stores, so its colour
+  // channels already are the image over black: the alpha channel is simply dropped.
   cv::Mat bgr;
   switch (channels) {
     case 1: cv::cvtColor(pixels, bgr, cv::COLOR_GRAY2BGR); break;
     case 2: {  // grey + alpha
-      std::vector<cv::Mat> planes;
-      cv::split(pixels, planes);
       cv::Mat grey;
-      cv::multiply(planes[0], planes[1], grey, 1.0 / 255.0);
+      cv::extractChannel(pixels, grey, 0);
       cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
       break;
     }
     case 3: cv::cvtColor(pixels, bgr, cv::COLOR_RGB2BGR); break;
-    default: {  // RGBA: composite over black so transparent areas read as the dark edge
-      std::vector<cv::Mat> planes;
-      cv::split(pixels, planes);
-      for (int c = 0; c < 3; ++c) cv::multiply(planes[c], planes[3], planes[c], 1.0 / 255.0);
-      cv::merge(std::vector<cv::Mat>{planes[2], planes[1], planes[0]}, bgr);
-      break;
-    }
+    default: cv::cvtColor(pixels, bgr, cv::COLOR_RGBA2BGR); break;
   }
   return bgr;
 }

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <exception>
 #include <system_error>
 
 #include "common/error.h"
@@ -31,7 +32,9 @@ public:
     temp_ = parent / ("." + target_.filename().string() + ".part-" + std::to_string(::getpid()));
     fs::remove_all(temp_, ec);
     fs::create_directory(temp_, ec);
-    if (ec) throw OutputError(file_message(temp_.string(), "cannot create directory: " + ec.message()));
+    if (ec)
+      throw OutputError(file_message(target_.string(), "cannot create its temporary directory " + temp_.string() +
+                                                           ": " + ec.message()));
   }
   ~PngDirectory() {
     if (!committed_) {
@@ -44,7 +47,13 @@ public:
     std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(n + 1));
     return name;
   }
-  void write(std::int64_t n, const cv::Mat& frame) { write_image(frame, temp_ / frame_name(n), Overwrite::refuse); }
+  void write(std::int64_t n, const cv::Mat& frame) {
+    try {
+      write_image(frame, temp_ / frame_name(n), Overwrite::refuse);
+    } catch (const OutputError&) {  // it names the hidden frame; the user knows the directory
+      std::throw_with_nested(OutputError(file_message(target_.string(), "cannot write frame " + std::to_string(n + 1))));
+    }
+  }
   void commit() {
     std::error_code ec;
     if (fs::exists(target_, ec)) {
@@ -98,6 +107,14 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
 
   std::optional<AtomicOutput> video_file;
   std::optional<mux::Mp4Writer> video;
+  // Mp4Writer's messages name the hidden temporary file it writes; say which output it is.
+  const auto writing_video = [&](const auto& action) {
+    try {
+      action();
+    } catch (const OutputError&) {
+      std::throw_with_nested(OutputError(file_message(outputs.video->string(), "cannot write the video")));
+    }
+  };
   if (outputs.video) {
     video_file.emplace(*outputs.video, outputs.overwrite);
     mux::VideoSettings settings;
@@ -107,7 +124,7 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
     settings.crf = outputs.crf;
     settings.preset = outputs.preset;
     settings.threads = outputs.threads;
-    video.emplace(video_file->temp_path(), settings, audio);
+    writing_video([&] { video.emplace(video_file->temp_path(), settings, audio); });
   }
   std::optional<PngDirectory> png_dir;
   if (outputs.png_dir) png_dir.emplace(*outputs.png_dir, outputs.overwrite);
@@ -127,7 +144,7 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
   for (std::int64_t n = 0; n < frames; ++n) {
     const cv::Mat& frame = draw(n);
     CV_Assert(frame.type() == CV_8UC3 && frame.size() == size);
-    if (video) video->write_frame(frame.data, frame.step);
+    if (video) writing_video([&] { video->write_frame(frame.data, frame.step); });
     if (png_dir) png_dir->write(n, frame);
     while (next_sheet < sheet_frames.size() && sheet_frames[next_sheet] == n) {
       sheet_tiles.push_back(frame.clone());
@@ -136,7 +153,7 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
     }
     progress.advance(static_cast<long>(n + 1));
   }
-  if (video) video->finish();
+  if (video) writing_video([&] { video->finish(); });
   progress.end();
 
   // Everything is complete: move the outputs into place.

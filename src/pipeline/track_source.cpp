@@ -40,8 +40,8 @@ std::pair<std::string, std::filesystem::path> split_labelled_path(const std::str
     const std::filesystem::path path(spec);
     return {path.stem().string(), path};
   }
-  if (eq == 0 || eq + 1 == spec.size())
-    throw UsageError("expected LABEL=FILE, got '" + spec + "'");
+  // "LABEL=" (an empty path) is allowed: `compare --model Ours=` means the default model.
+  if (eq == 0) throw UsageError("expected LABEL=FILE, got '" + spec + "' (the label is empty)");
   return {spec.substr(0, eq), std::filesystem::path(spec.substr(eq + 1))};
 }
 

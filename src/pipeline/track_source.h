@@ -54,7 +54,9 @@ private:
   int threads_;
 };
 
-// "LABEL=path" -> (LABEL, path); a bare path gets its file stem as the label.
+// "LABEL=path" -> (LABEL, path); a bare path gets its file stem as the label; "LABEL="
+// gives an empty path (the caller decides what that means: the default model for
+// --model). Throws UsageError for an empty label ("=path").
 std::pair<std::string, std::filesystem::path> split_labelled_path(const std::string& spec);
 
 }  // namespace voiceface

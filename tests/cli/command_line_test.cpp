@@ -1,0 +1,99 @@
+// The command line itself: --help on every command, --version, and the command lines
+// that are wrong (exit code 2, a message saying what is wrong, nothing written).
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "cli/cli_support.h"
+
+namespace voiceface::testing {
+namespace {
+namespace fs = std::filesystem;
+
+TEST(CommandLine, HelpOfEveryCommandListsItsOptions) {
+  // The options each command's --help must show (docs/cli.md documents them all).
+  const std::vector<std::string> look{"--size", "--fps", "--style", "--gain", "--background", "--seed"};
+  const std::vector<std::string> outputs{"-o,--output", "--png-dir", "--contact-sheet", "-y,--overwrite", "--crf", "--preset"};
+  auto join = [](std::vector<std::string> a, const std::vector<std::string>& b, const std::vector<std::string>& c) {
+    a.insert(a.end(), b.begin(), b.end());
+    a.insert(a.end(), c.begin(), c.end());
+    return a;
+  };
+  const std::map<std::string, std::vector<std::string>> commands{
+      {"", {"--version", "--progress", "--quiet", "--threads", "render", "compare", "predict", "make", "rig-sheet",
+            "train", "evaluate"}},
+      {"render", join({"--track", "--audio"}, look, outputs)},
+      {"compare", join({"--audio", "--track", "--model"}, look, outputs)},
+      {"make", join({"inputs", "--out-dir", "--model", "--save-track"}, look, outputs)},
+      {"predict", {"audio", "-o,--output", "--model", "--fps", "-y,--overwrite"}},
+      {"rig-sheet", {"--style", "--gain", "--background", "--tile", "-o,--output", "-y,--overwrite"}},
+      {"train", {"--data", "--arch", "--epochs", "-o,--output"}},
+      {"evaluate", {"--model", "--data", "--actors"}},
+  };
+  for (const auto& [command, options] : commands) {
+    std::vector<std::string> args;
+    if (!command.empty()) args.push_back(command);
+    args.push_back("--help");
+    const RunResult run = run_voiceface(args);
+    EXPECT_EQ(run.exit_code, 0) << show(args, run);
+    EXPECT_NE(run.out.find("Usage:"), std::string::npos) << show(args, run);
+    EXPECT_EQ(run.err, "") << show(args, run);
+    for (const auto& option : options)
+      EXPECT_NE(run.out.find(option), std::string::npos) << "'" << option << "' missing from\n" << show(args, run);
+  }
+}
+
+TEST(CommandLine, Version) {
+  const RunResult run = run_voiceface({"--version"});
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_EQ(run.out, "voiceface 0.1.0\n");
+}
+
+// A command line that must be refused with exit code 2: the message on stderr contains
+// `mentions`, and the output directory stays empty.
+struct BadCommandLine {
+  std::string name;
+  std::vector<std::string> args;  // "OUT" stands for the output file
+  std::string mentions;
+};
+
+// Test names (and CTest's) show the case's name, not its bytes.
+void PrintTo(const BadCommandLine& c, std::ostream* out) { *out << c.name; }
+
+class BadCommandLines : public ::testing::TestWithParam<BadCommandLine> {};
+
+TEST_P(BadCommandLines, ExitWithUsageErrorAndWriteNothing) {
+  ScratchDir dir;
+  std::vector<std::string> args = GetParam().args;
+  for (auto& a : args) {
+    if (a == "OUT") a = (dir / "out.mp4").string();
+    if (a == "AUDIO") a = shortest_take().audio.string();
+    if (a == "TRACK") a = shortest_take().labels.string();
+  }
+  const RunResult run = run_voiceface(args);
+  EXPECT_EQ(run.exit_code, 2) << show(args, run);
+  EXPECT_NE(run.err.find(GetParam().mentions), std::string::npos) << show(args, run);
+  EXPECT_EQ(run.out, "");
+  EXPECT_TRUE(list_dir(dir.path()).empty()) << ::testing::PrintToString(list_dir(dir.path()));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    CommandLine, BadCommandLines,
+    ::testing::Values(
+        BadCommandLine{"NoSubcommand", {}, "subcommand"},
+        BadCommandLine{"UnknownOption", {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--colour", "red"},
+                       "--colour"},
+        BadCommandLine{"MissingRequiredOption", {"render", "--audio", "AUDIO", "-o", "OUT"}, "--track"},
+        BadCommandLine{"NothingToWrite", {"render", "--track", "TRACK", "--audio", "AUDIO"}, "-o"},
+        BadCommandLine{"OddSize", {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--size", "513x512"},
+                       "513x512 must have an even width"},
+        BadCommandLine{"GarbageSize", {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--size", "big"},
+                       "invalid size 'big'"},
+        BadCommandLine{"GarbageFps", {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--fps", "fast"},
+                       "invalid frame rate 'fast'"},
+        BadCommandLine{"BadGain", {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--gain", "AU12"},
+                       "invalid gain 'AU12'"}),
+    [](const ::testing::TestParamInfo<BadCommandLine>& param) { return param.param.name; });
+
+}  // namespace
+}  // namespace voiceface::testing
