@@ -40,6 +40,7 @@ add_subdirectory(src/model)      # networks, model file, AudioClip -> AuTrack pr
 add_subdirectory(src/train)      # data sets, losses, trainer, evaluation metrics
 add_subdirectory(src/pipeline)   # render / make / compare jobs over the stages above
 add_subdirectory(src/cli)        # the voiceface executable
+add_subdirectory(examples)       # helper programs of the examples (plots for the paper experiment)
 
 if(VOICEFACE_BUILD_TESTS)
   enable_testing()
