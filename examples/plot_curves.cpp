@@ -166,8 +166,21 @@ int main(int argc, char** argv) {
       if (std::isnan(ymax)) y1 += pad;
     }
 
+    const int left = 90, right = 24, top = title.empty() ? 24 : 52, legend_row = 22;
+    int legend_rows = 1;
+    {
+      int x = left;
+      for (const Series& s : all) {
+        const int entry = 42 + text_width(s.label, 0.5) + 24;
+        if (x + entry > width - right && x > left) {
+          x = left;
+          ++legend_rows;
+        }
+        x += entry;
+      }
+    }
+    const int bottom = 78 + (legend_rows - 1) * legend_row;
     cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-    const int left = 90, right = 24, top = title.empty() ? 24 : 52, bottom = 62;
     const cv::Rect plot(left, top, width - left - right, height - top - bottom);
     const auto px = [&](double x) { return plot.x + (x - x0) / (x1 - x0) * plot.width; };
     const auto py = [&](double y) { return plot.y + plot.height - (y - y0) / (y1 - y0) * plot.height; };
@@ -230,24 +243,25 @@ int main(int argc, char** argv) {
       flush();
     }
 
-    // Legend, top right inside the plot.
-    int legend_width = 0;
-    for (const Series& s : all) legend_width = std::max(legend_width, text_width(s.label, 0.5));
-    const int row = 22, lx = plot.x + plot.width - legend_width - 56, ly = plot.y + 10;
-    cv::rectangle(image, cv::Rect(lx - 8, ly - 4, legend_width + 60, row * static_cast<int>(all.size()) + 6),
-                  {255, 255, 255}, cv::FILLED);
-    cv::rectangle(image, cv::Rect(lx - 8, ly - 4, legend_width + 60, row * static_cast<int>(all.size()) + 6),
-                  {200, 200, 200}, 1);
-    for (std::size_t s = 0; s < all.size(); ++s) {
-      const int y = ly + row * static_cast<int>(s) + row / 2;
-      cv::line(image, {lx, y}, {lx + 34, y}, kPalette[s % std::size(kPalette)], 2, cv::LINE_AA);
-      put_text(image, all[s].label, {lx + 42, y + 5}, 0.5);
+    // Legend below the x axis label, never over the data: entries left to right, wrapping.
+    {
+      int x = plot.x, y = plot.y + plot.height + 68;
+      for (std::size_t s = 0; s < all.size(); ++s) {
+        const int entry = 42 + text_width(all[s].label, 0.5) + 24;
+        if (x + entry > width - right && x > plot.x) {
+          x = plot.x;
+          y += legend_row;
+        }
+        cv::line(image, {x, y - 5}, {x + 34, y - 5}, kPalette[s % std::size(kPalette)], 2, cv::LINE_AA);
+        put_text(image, all[s].label, {x + 42, y}, 0.5);
+        x += entry;
+      }
     }
 
     // Title and axis labels (the y label drawn sideways).
     if (!title.empty()) put_text(image, title, {(width - text_width(title, 0.7, 2)) / 2, 32}, 0.7, 2);
     if (!xlabel.empty())
-      put_text(image, xlabel, {plot.x + (plot.width - text_width(xlabel, 0.55)) / 2, height - 16}, 0.55);
+      put_text(image, xlabel, {plot.x + (plot.width - text_width(xlabel, 0.55)) / 2, plot.y + plot.height + 40}, 0.55);
     if (!ylabel.empty()) {
       const int w = text_width(ylabel, 0.55) + 8;
       cv::Mat label(28, w, CV_8UC3, cv::Scalar(255, 255, 255));

@@ -2,54 +2,54 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include <type_traits>
 
 #include "cli/commands.h"
 #include "common/error.h"
 #include "model/network.h"
+#include "train/dataset.h"
 #include "train/evaluate.h"
 #include "train/trainer.h"
 
 namespace voiceface::cli {
 namespace {
 
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) items.push_back(item);
-  return items;
-}
-
-std::vector<int> parse_actors(const std::string& text, const std::string& option) {
-  std::vector<int> actors;
-  for (const auto& item : split_list(text)) {
-    try {
-      std::size_t used = 0;
-      const int actor = std::stoi(item, &used);
-      if (used != item.size() || actor < 1 || actor > 99) throw std::invalid_argument(item);
-      actors.push_back(actor);
-    } catch (const std::logic_error&) {
-      throw UsageError(option + ": '" + item + "' is not an actor number (1-99)");
-    }
-  }
-  return actors;
+// An empty option means "not given" (the library's default applies).
+std::vector<int> actors_or_none(const std::string& text) {
+  return text.empty() ? std::vector<int>{} : train::parse_actor_list(text);
 }
 
 std::string join_command_line(const CLI::App& cmd) {
   std::string line = "voiceface " + cmd.get_name();
   for (const auto* option : cmd.get_options()) {
     if (option->count() == 0 || option->get_name() == "--help") continue;
+    if (option->get_expected_min() == 0) {  // a flag: its name says it all
+      line += " " + option->get_name();
+      continue;
+    }
     for (const auto& value : option->results()) line += " " + option->get_name() + " " + value;
   }
   return line;
 }
 
+template <typename T>
+std::string join_list(const std::vector<T>& items) {
+  std::string text;
+  for (const auto& item : items) {
+    if (!text.empty()) text += ",";
+    if constexpr (std::is_same_v<T, std::string>) text += item; else text += std::to_string(item);
+  }
+  return text;
+}
+
+// Defaults come from train::TrainOptions so that the library and the command agree.
 struct TrainArgs {
-  std::string data, arch = "cnn-lstm", aus = "AU06,AU12,AU25,AU26", val_actors = "17,18,19,20", train_actors;
-  int window_ms = 1040, epochs = 30, batch = 32;
-  double learning_rate = 1e-3;
-  std::uint64_t seed = 1;
+  const train::TrainOptions defaults{};
+  std::string data, arch = model::to_string(defaults.arch), aus = join_list(defaults.aus),
+                    val_actors = join_list(defaults.val_actors), train_actors;
+  int window_ms = defaults.window_ms, epochs = defaults.epochs, batch = defaults.batch;
+  double learning_rate = defaults.learning_rate;
+  std::uint64_t seed = defaults.seed;
   std::string output, log, resume;
   bool overwrite = false;
 };
@@ -85,12 +85,11 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
                           options.data = args->data;
                           options.arch = model::parse_architecture(args->arch);
                           options.window_ms = args->window_ms;
-                          options.aus = split_list(args->aus);
-                          if (options.aus.empty()) throw UsageError("--aus: no AU given");
+                          options.aus = train::parse_au_list(args->aus);
                           options.epochs = args->epochs;
                           options.batch = args->batch;
-                          options.val_actors = parse_actors(args->val_actors, "--val-actors");
-                          options.train_actors = parse_actors(args->train_actors, "--train-actors");
+                          options.val_actors = actors_or_none(args->val_actors);
+                          options.train_actors = actors_or_none(args->train_actors);
                           options.learning_rate = args->learning_rate;
                           options.seed = args->seed;
                           options.threads = global.threads;
@@ -132,8 +131,8 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
                           train::EvaluateOptions options;
                           options.model = args->model;
                           options.data = args->data;
-                          options.actors = parse_actors(args->actors, "--actors");
-                          options.baseline_actors = parse_actors(args->baseline_actors, "--baseline-actors");
+                          options.actors = actors_or_none(args->actors);
+                          options.baseline_actors = actors_or_none(args->baseline_actors);
                           options.csv_output = args->csv;
                           options.json_output = args->json;
                           options.overwrite = args->overwrite;

@@ -16,6 +16,25 @@ std::vector<FrameRef> valid_pairs(const Dataset& data, const std::vector<std::si
   return refs;
 }
 
+std::vector<FrameRef> epoch_pairs(const Dataset& data, const std::vector<std::size_t>& takes, std::mt19937& rng) {
+  std::vector<FrameRef> refs;
+  for (std::size_t t : takes) {
+    const Take& take = data.takes.at(t);
+    // rng() itself rather than a distribution: its sequence is fixed by the standard, so
+    // the same seed gives the same pairs with any standard library.
+    std::int64_t n = static_cast<std::int64_t>(rng() & 1u);
+    while (n + 1 < take.frames()) {
+      if (take.labels.valid(n) && take.labels.valid(n + 1)) {
+        refs.push_back({static_cast<std::uint32_t>(t), static_cast<std::uint32_t>(n)});
+        n += 2;
+      } else {
+        n += 1;
+      }
+    }
+  }
+  return refs;
+}
+
 std::vector<FrameRef> valid_frames(const Dataset& data, const std::vector<std::size_t>& takes) {
   std::vector<FrameRef> refs;
   for (std::size_t t : takes) {

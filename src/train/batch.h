@@ -10,6 +10,7 @@
 // Frames past a file's ends are an all-zero feature row (silence, as features::copy_window
 // pads); row 0 of every batch is that row.
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include <torch/torch.h>
@@ -27,6 +28,12 @@ struct FrameRef {
 
 // Karras's training samples: pairs (n, n+1) of valid frames, named by their first frame.
 std::vector<FrameRef> valid_pairs(const Dataset& data, const std::vector<std::size_t>& takes);
+// One epoch's samples (Karras's minibatches are pairs of adjacent frames; an epoch visits
+// every training frame once): each take's frames are cut into disjoint pairs (n, n+1),
+// starting at frame 0 or 1 as `rng` decides per take, so that over the epochs every
+// boundary is used; a pair with an invalid frame is skipped and the cutting resumes at the
+// next valid pair. The pairs come out in take order; the caller shuffles them.
+std::vector<FrameRef> epoch_pairs(const Dataset& data, const std::vector<std::size_t>& takes, std::mt19937& rng);
 // Every valid frame of the takes.
 std::vector<FrameRef> valid_frames(const Dataset& data, const std::vector<std::size_t>& takes);
 

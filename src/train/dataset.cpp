@@ -147,15 +147,18 @@ std::vector<TakeSource> read_manifest(const fs::path& manifest) {
     const std::vector<std::string> fields = split_commas(line);
     if (first) {
       first = false;
-      if (lower(fields[0]) == "audio") {  // a header names the columns
-        track_column = actor_column = -1;
+      const bool header = std::any_of(fields.begin(), fields.end(), [](const std::string& f) { return lower(f) == "audio"; });
+      if (header) {  // a header names the columns
+        audio_column = track_column = actor_column = -1;
         for (std::size_t i = 0; i < fields.size(); ++i) {
           const std::string column = lower(fields[i]);
+          if (column == "audio") audio_column = static_cast<int>(i);
           if (column == "track" || column == "labels" || column == "label") track_column = static_cast<int>(i);
           if (column == "actor" || column == "speaker") actor_column = static_cast<int>(i);
         }
         if (track_column < 0)
-          throw InputError(file_message(manifest.string(), "line 1: header has no track (or labels) column"));
+          throw InputError(file_message(manifest.string(), "line " + std::to_string(line_number) +
+                                                               ": header has no track (or labels) column"));
         continue;
       }
     }

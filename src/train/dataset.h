@@ -13,7 +13,7 @@
 //    the last field.
 //  - a manifest CSV for any other data: one take per line, "audio,track[,actor]", paths
 //    relative to the manifest's directory (absolute ones kept). An optional header line
-//    names the columns (audio, then track or labels, then optionally actor or speaker;
+//    names the columns in any order (audio; track or labels; optionally actor or speaker;
 //    other columns such as RAVDESS's "frames" are ignored). Without an actor column the
 //    actor is read from a RAVDESS file name when there is one, else it is unknown (-1):
 //    such takes always count as training data.
@@ -81,6 +81,7 @@ struct Dataset {
   std::vector<std::string> aus;
   features::FeatureConfig features;  // window_ms is irrelevant here: windows are cut later
   std::vector<Take> takes;
+  int unpaired_files = 0;  // RAVDESS layout: audio or label files left out for want of a partner
 
   std::int64_t valid_frames() const;
   // Consecutive frame pairs (n, n+1) with both frames valid: Karras's training samples.

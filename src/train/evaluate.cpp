@@ -246,8 +246,8 @@ std::string format_table(const EvaluationReport& report) {
   out << "AU scale 0-5. r, CCC: per-clip mean and pooled over all frames. vel RMSE: error of frame-to-frame change.\n";
   out << "jitter: mean |second difference| of the prediction; truth jitter is OpenFace's own.\n\n";
   char header[256];
-  std::snprintf(header, sizeof header, "%-5s %-14s %6s %6s %7s %7s %8s %8s %8s %7s %7s\n", "AU", "predictor", "MAE",
-                "RMSE", "r clip", "r pool", "CCC clip", "CCC pool", "vel RMSE", "jitter", "truth j");
+  std::snprintf(header, sizeof header, "%-5s %-14s%7s%7s%8s%8s%9s%9s%9s%8s%8s\n", "AU", "predictor", "MAE", "RMSE",
+                "r clip", "r pool", "CCC clip", "CCC pool", "vel RMSE", "jitter", "truth j");
   out << header;
   for (const EvaluationRow& row : report.rows) {
     const AuMetrics& m = row.metrics;

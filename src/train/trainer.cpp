@@ -232,11 +232,17 @@ TrainResult train_model(const TrainOptions& options, ProgressSink& progress) {
   config.validate();
   if (options.data.empty()) throw UsageError("no training data given");
   int unpaired = 0;
-  const std::vector<TakeSource> sources = find_takes(options.data, &unpaired);
+  std::vector<TakeSource> sources = find_takes(options.data, &unpaired);
+  // With named training actors only they and the validation actors are loaded.
+  if (!options.train_actors.empty()) {
+    std::vector<int> needed = options.train_actors;
+    needed.insert(needed.end(), options.val_actors.begin(), options.val_actors.end());
+    sources = select_actors(sources, needed, true);
+    if (sources.empty()) throw UsageError("the data hold no take of the training or validation actors");
+  }
   Dataset data = load_dataset(sources, options.aus, config, progress);
-  TrainResult result = train_model(options, data, progress);
-  result.data_summary["unpaired_files"] = unpaired;
-  return result;
+  data.unpaired_files = unpaired;
+  return train_model(options, data, progress);
 }
 
 TrainResult train_model(const TrainOptions& options, const Dataset& data, ProgressSink& progress) {
@@ -307,11 +313,12 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
   if (!options.resume.empty()) result.optimizer_restored = load_optimizer(optimizer, optimizer_path(options.resume));
 
   // ---- samples ----
-  // Each epoch shuffles a fresh copy of this order, so an epoch's order depends on the
-  // shuffling state alone and a resumed run sees the orders the uninterrupted one saw.
-  const std::vector<FrameRef> all_pairs = valid_pairs(data, train_takes);
+  // Each epoch cuts the takes into disjoint pairs afresh (batch.h: epoch_pairs) and
+  // shuffles them; both depend on the shuffling state alone, so a resumed run sees the
+  // epochs the uninterrupted one saw.
+  if (valid_pairs(data, train_takes).empty())
+    throw UsageError("the training takes have no pair of consecutive valid frames");
   std::vector<FrameRef> pairs;
-  if (all_pairs.empty()) throw UsageError("the training takes have no pair of consecutive valid frames");
   BatchAssembler assembler(data, config, model.targets.mean, model.targets.stddev);
   const ValidationSet validation(data, options.val_actors.empty() ? std::vector<std::size_t>{} : val_takes,
                                  model.targets);
@@ -324,29 +331,31 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
       {"train_takes", train_takes.size()},
       {"validation_takes", options.val_actors.empty() ? 0 : val_takes.size()},
       {"train_frames", stats.frames},
-      {"train_pairs", all_pairs.size()},
+      {"train_pairs_per_epoch", stats.frames / 2},
       {"validation_frames", validation.frames()},
-      {"validation_pairs", validation.pairs()}};
+      {"validation_pairs", validation.pairs()},
+      {"unpaired_files", data.unpaired_files}};
   const std::string commit = options.commit.empty() ? find_git_commit(fs::current_path()) : options.commit;
 
-  const std::vector<double> au_variance = [&] {
-    std::vector<double> v;
-    for (float sd : model.targets.stddev) v.push_back(static_cast<double>(sd) * sd);
-    return v;
+  // Per-AU variance: squared normalized errors times it are squared errors on the 0-5 scale.
+  const torch::Tensor variance = [&] {
+    std::vector<float> v;
+    for (float sd : model.targets.stddev) v.push_back(sd * sd);
+    return torch::tensor(v);
   }();
   const auto batch_size = static_cast<std::size_t>(options.batch);
-  const std::size_t batches_all = (all_pairs.size() + batch_size - 1) / batch_size;
-  const std::size_t batches = options.max_batches_per_epoch > 0
-                                  ? std::min(batches_all, static_cast<std::size_t>(options.max_batches_per_epoch))
-                                  : batches_all;
   double trained_seconds = 0;
   int trained_epochs = 0;
   const int first_epoch = static_cast<int>(epochs.size()) + 1;
 
   for (int epoch = first_epoch; epoch <= options.epochs; ++epoch) {
     const Clock::time_point start = Clock::now();
-    pairs = all_pairs;
+    pairs = epoch_pairs(data, train_takes, rng);
     std::shuffle(pairs.begin(), pairs.end(), rng);
+    const std::size_t batches_all = (pairs.size() + batch_size - 1) / batch_size;
+    const std::size_t batches = options.max_batches_per_epoch > 0
+                                    ? std::min(batches_all, static_cast<std::size_t>(options.max_batches_per_epoch))
+                                    : batches_all;
     progress.begin("epoch " + std::to_string(epoch) + "/" + std::to_string(options.epochs), static_cast<long>(batches));
 
     double sum_position = 0, sum_motion = 0, sum_position_au = 0, sum_motion_au = 0;
@@ -370,7 +379,6 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
         const torch::Tensor error = (predicted - batch.targets).detach();
         const auto n = static_cast<std::int64_t>(count);
         const torch::Tensor motion = error.narrow(0, n, n) - error.narrow(0, 0, n);
-        const torch::Tensor variance = torch::tensor(std::vector<float>(au_variance.begin(), au_variance.end()));
         sum_position_au += 0.5 * (error.pow(2) * variance).sum(1).mean().item<double>() * static_cast<double>(count);
         sum_motion_au += 0.5 * (motion.pow(2) * variance).sum(1).mean().item<double>() * static_cast<double>(count);
       }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -102,6 +103,18 @@ TEST(Manifest, ReadsPathsRelativeToItselfWithAnActorColumn) {
   EXPECT_EQ(takes[1].audio, fs::path("/abs/two.wav"));
   EXPECT_EQ(takes[1].track, fs::path("/abs/two.csv"));
   EXPECT_EQ(takes[1].actor, 9);
+}
+
+TEST(Manifest, FindsColumnsByNameInAnyOrder) {
+  ScratchDir dir;
+  write_text(dir / "m.csv", "speaker,labels,note,audio\n3,t.csv,x,a.wav\n");
+  const std::vector<TakeSource> takes = read_manifest(dir / "m.csv");
+  ASSERT_EQ(takes.size(), 1u);
+  EXPECT_EQ(takes[0].audio, dir / "a.wav");
+  EXPECT_EQ(takes[0].track, dir / "t.csv");
+  EXPECT_EQ(takes[0].actor, 3);
+  write_text(dir / "bad.csv", "audio,actor\na.wav,1\n");
+  EXPECT_THROW(read_manifest(dir / "bad.csv"), InputError);
 }
 
 TEST(Manifest, WithoutHeaderTakesTheActorFromARavdessName) {
@@ -255,6 +268,17 @@ TEST(LoadDataset, LeavesSuccessZeroFramesOutOfPairsAndStatistics) {
     EXPECT_TRUE(ref.frame + 1 < 10 || ref.frame > 14) << ref.frame;
   }
   for (const FrameRef& ref : valid_frames(failed, {0})) EXPECT_TRUE(ref.frame < 10 || ref.frame > 14);
+  // An epoch's disjoint pairs: valid, each frame at most once, nearly every valid frame used.
+  std::mt19937 rng(3);
+  for (int epoch = 0; epoch < 4; ++epoch) {
+    const std::vector<FrameRef> pairs = epoch_pairs(failed, {0}, rng);
+    std::set<std::uint32_t> used;
+    for (const FrameRef& ref : pairs) {
+      EXPECT_TRUE(ref.frame + 1 < 10 || ref.frame > 14) << ref.frame;
+      EXPECT_TRUE(used.insert(ref.frame).second && used.insert(ref.frame + 1).second) << ref.frame;
+    }
+    EXPECT_GE(static_cast<std::int64_t>(used.size()), failed.valid_frames() - 3);
+  }
 
   // Statistics over the valid frames only: the 5.0s of the failed frames do not count.
   const AuStatistics with_failures = au_statistics(failed, {0});

@@ -72,16 +72,17 @@ TEST(Training, AFewStepsOnRealDataLowerTheLoss) {
   std::shuffle(pairs.begin(), pairs.end(), rng);
   const BatchAssembler::Batch batches[2] = {assembler.assemble_pairs(pairs.data(), 32),
                                             assembler.assemble_pairs(pairs.data() + 32, 32)};
-  const auto loss_on_batches = [&] {
+  const auto terms_on_batches = [&] {
     torch::NoGradGuard no_grad;
-    double total = 0;
+    std::pair<double, double> sum{0, 0};
     for (const auto& batch : batches) {
       const LossTerms terms = pair_loss_terms(BatchAssembler::predict(*network, batch), batch.targets);
-      total += terms.position.item<double>() + terms.motion.item<double>();
+      sum.first += terms.position.item<double>();
+      sum.second += terms.motion.item<double>();
     }
-    return total;
+    return sum;
   };
-  const double before = loss_on_batches();
+  const auto before = terms_on_batches();
   torch::optim::Adam adam(network->parameters(), torch::optim::AdamOptions(1e-3));
   RunningTermNormalizer normalizer;
   for (int step = 0; step < 30; ++step) {
@@ -90,8 +91,13 @@ TEST(Training, AFewStepsOnRealDataLowerTheLoss) {
     normalizer.combine(pair_loss_terms(BatchAssembler::predict(*network, batch), batch.targets)).backward();
     adam.step();
   }
-  const double after = loss_on_batches();
-  EXPECT_LT(after, 0.7 * before) << before << " -> " << after;
+  const auto after = terms_on_batches();
+  // The objective weighs each term by its own size (losses.h): measured the same way,
+  // relative to where each started, it must fall well below 1 + 1.
+  const double relative = after.first / before.first + after.second / before.second;
+  EXPECT_LT(relative, 1.6) << "P " << before.first << " -> " << after.first << ", M " << before.second << " -> "
+                           << after.second;
+  EXPECT_LT(after.first, before.first);
 }
 
 TEST(Training, SameSeedSameCurveAndFilesSayWhatTheyHold) {
