@@ -1,0 +1,149 @@
+// `voiceface predict` and `voiceface make` end to end with the built-in model, as a user
+// runs them: real RAVDESS speech in, an OpenFace-format track or a finished MP4 out.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "cli/cli_support.h"
+#include "mux/mp4_probe.h"
+#include "track/openface_csv.h"
+
+namespace voiceface::testing {
+namespace {
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kDefaultAus{"AU06", "AU12", "AU25", "AU26"};
+
+fs::path default_model_file() { return source_dir() / "src" / "model" / "default" / "voiceface-default.vfm"; }
+
+void expect_track_in_range(const AuTrack& track) {
+  for (std::int64_t n = 0; n < track.frames(); ++n)
+    for (std::size_t a = 0; a < track.au_names().size(); ++a) {
+      EXPECT_GE(track.value(n, a), 0.0f);
+      EXPECT_LE(track.value(n, a), 5.0f);
+    }
+}
+
+TEST(PredictCommand, RealTakeGivesOneFramePerVideoFrame) {
+  const RavdessTake take = shortest_take();
+  const Wav wav = read_wav(take.audio);
+  ScratchDir dir;
+  const std::vector<std::string> args{"--quiet", "predict", take.audio.string(), "-o", (dir / "track.csv").string()};
+  const RunResult result = run_voiceface(args);
+  ASSERT_EQ(result.exit_code, 0) << show(args, result);
+
+  const AuTrack track = read_openface_csv(dir / "track.csv");
+  EXPECT_EQ(track.rate(), (FrameRate{30, 1}));
+  EXPECT_EQ(track.frames(), frames_covering(wav.frames(), wav.sample_rate, FrameRate{30, 1}));
+  EXPECT_EQ(track.au_names(), kDefaultAus);
+  expect_track_in_range(track);
+  // A real take moves the mouth: the jaw is not a constant.
+  const std::size_t jaw = *track.index_of("AU26");
+  float lowest = 5, highest = 0;
+  for (std::int64_t n = 0; n < track.frames(); ++n) {
+    lowest = std::min(lowest, track.value(n, jaw));
+    highest = std::max(highest, track.value(n, jaw));
+  }
+  EXPECT_GT(highest - lowest, 0.3f);
+}
+
+TEST(PredictCommand, OtherFrameRatesAndStdout) {
+  const RavdessTake take = shortest_take();
+  const Wav wav = read_wav(take.audio);
+  const std::vector<std::string> args{"--quiet", "predict", take.audio.string(), "-o", "-", "--fps", "29.97"};
+  const RunResult result = run_voiceface(args);
+  ASSERT_EQ(result.exit_code, 0) << show(args, result);
+  ScratchDir dir;
+  write_text(dir / "stdout.csv", result.out);
+  const AuTrack track = read_openface_csv(dir / "stdout.csv");
+  EXPECT_EQ(track.frames(), frames_covering(wav.frames(), wav.sample_rate, FrameRate{30000, 1001}));
+  EXPECT_EQ(track.rate(), (FrameRate{30000, 1001}));
+}
+
+TEST(PredictCommand, NamedModelFileGivesTheSameTrackAsTheBuiltInOne) {
+  const RavdessTake take = shortest_take();
+  ScratchDir dir;
+  const RunResult builtin = run_voiceface({"--quiet", "predict", take.audio.string(), "-o", "-"});
+  const RunResult named =
+      run_voiceface({"--quiet", "predict", take.audio.string(), "-o", "-", "--model", default_model_file().string()});
+  ASSERT_EQ(builtin.exit_code, 0) << builtin.err;
+  ASSERT_EQ(named.exit_code, 0) << named.err;
+  EXPECT_EQ(builtin.out, named.out);
+}
+
+TEST(PredictCommand, BadModelFileIsBadInputAndLeavesNothing) {
+  const RavdessTake take = shortest_take();
+  ScratchDir dir;
+  write_text(dir / "model.vfm", "this is not a model");
+  const std::vector<std::string> args{"predict", take.audio.string(), "-o", (dir / "track.csv").string(),
+                                      "--model", (dir / "model.vfm").string()};
+  const RunResult result = run_voiceface(args);
+  EXPECT_EQ(result.exit_code, 3) << show(args, result);
+  EXPECT_NE(result.err.find("model.vfm"), std::string::npos) << result.err;
+  EXPECT_EQ(list_dir(dir.path()), std::vector<std::string>{"model.vfm"});
+}
+
+TEST(MakeCommand, SpeechToFinishedVideo) {
+  const RavdessTake take = shortest_take();
+  const Wav wav = read_wav(take.audio);
+  ScratchDir dir;
+  const std::vector<std::string> args{"--quiet", "make", take.audio.string(), "-o", (dir / "face.mp4").string(),
+                                      "--save-track", (dir / "face.csv").string()};
+  const RunResult result = run_voiceface(args);
+  ASSERT_EQ(result.exit_code, 0) << show(args, result);
+
+  const Mp4Info info = probe_mp4(dir / "face.mp4");
+  const Mp4StreamInfo* video = info.video();
+  const Mp4StreamInfo* audio = info.audio();
+  ASSERT_TRUE(video && audio);
+  EXPECT_EQ(video->codec_name, "h264");
+  EXPECT_EQ(video->pix_fmt, "yuv420p");
+  EXPECT_EQ(video->width, 512);
+  EXPECT_EQ(video->height, 512);
+  const std::int64_t frames = frames_covering(wav.frames(), wav.sample_rate, FrameRate{30, 1});
+  EXPECT_EQ(video->decoded_frames, frames);
+  EXPECT_EQ(audio->codec_name, "aac");
+  EXPECT_EQ(audio->sample_rate, wav.sample_rate);
+  EXPECT_DOUBLE_EQ(video->start_time, 0.0);
+  EXPECT_DOUBLE_EQ(audio->start_time, 0.0);
+  EXPECT_NEAR(video->duration, audio->duration, 1.0 / 30);
+  EXPECT_TRUE(info.faststart);
+
+  // The saved track is the one the video was drawn from: same frame count.
+  EXPECT_EQ(read_openface_csv(dir / "face.csv").frames(), frames);
+  EXPECT_EQ(list_dir(dir.path()), (std::vector<std::string>{"face.csv", "face.mp4"}));
+}
+
+TEST(MakeCommand, BatchWritesOneVideoPerInput) {
+  const RavdessTake first = shortest_take(), second = second_shortest_take();
+  ScratchDir dir;
+  const fs::path out = dir / "clips";
+  const std::vector<std::string> args{"--quiet", "make", first.audio.string(), second.audio.string(),
+                                      "--out-dir", out.string(), "--size", "256x256"};
+  const RunResult result = run_voiceface(args);
+  ASSERT_EQ(result.exit_code, 0) << show(args, result);
+  const std::vector<std::string> expected{first.audio.stem().string() + ".mp4", second.audio.stem().string() + ".mp4"};
+  std::vector<std::string> sorted = expected;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(list_dir(out), sorted);
+  for (const auto& name : expected) {
+    const Mp4Info info = probe_mp4(out / name);
+    ASSERT_TRUE(info.video());
+    EXPECT_EQ(info.video()->width, 256);
+  }
+}
+
+TEST(MakeCommand, SeveralInputsNeedAnOutputDirectory) {
+  const RavdessTake first = shortest_take(), second = second_shortest_take();
+  ScratchDir dir;
+  const std::vector<std::string> args{"make", first.audio.string(), second.audio.string(), "-o",
+                                      (dir / "x.mp4").string()};
+  const RunResult result = run_voiceface(args);
+  EXPECT_EQ(result.exit_code, 2) << show(args, result);
+  EXPECT_TRUE(list_dir(dir.path()).empty());
+}
+
+}  // namespace
+}  // namespace voiceface::testing
