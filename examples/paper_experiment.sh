@@ -10,12 +10,15 @@
 # under the output directory, with the models, logs and evaluation reports beside them.
 #
 # Usage: examples/paper_experiment.sh [--epochs N] [--out DIR] [--build DIR] [--data DIR]
-#                                      [--jobs 1|2] [--quick]
+#                                      [--jobs 1|2] [--with-ours N] [--quick]
 #   --epochs N  epochs per network (default 10: the paper ran 500; 10 keep the whole
 #               experiment near half an hour on two CPU cores, see docs/results.md)
 #   --jobs 2    (default) two trainings at a time, one thread each: the LSTMs' many small
 #               steps use a core better alone than split over two; --jobs 1 runs them one
 #               after the other on all cores
+#   --with-ours N  also train our cnn-bilstm-seq for N epochs on the same task (its epoch
+#               is 16 minibatches of whole takes, so it needs more of them) and add it to
+#               the table and to figures 5 and 6
 #   --quick     a smoke test of this script: actors 1-2 against 17, 2 epochs
 set -euo pipefail
 
@@ -26,6 +29,7 @@ build="$root/build"
 data="$root/../shared/data/ravdess"
 jobs=2
 quick=0
+ours_epochs=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --epochs) epochs=$2; shift 2 ;;
@@ -33,8 +37,9 @@ while [ $# -gt 0 ]; do
     --build) build=$2; shift 2 ;;
     --data) data=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
+    --with-ours) ours_epochs=$2; shift 2 ;;
     --quick) quick=1; shift ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
     *) echo "paper_experiment: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -53,6 +58,7 @@ if [ "$quick" = 1 ]; then
   split=(--train-actors 1,2 --val-actors 17)
   actors=17
   epochs=2
+  [ "$ours_epochs" -gt 0 ] && ours_epochs=2
 fi
 mkdir -p "$out"/{models,logs,eval,tracks,figures}
 started=$(date +%s)
@@ -62,12 +68,12 @@ clip=03-01-03-01-01-01-17
 clip_audio="$data/audio/Actor_17/$clip.wav"
 clip_labels="$data/openface/01${clip#03}.csv"
 
-# name arch window threads: train, evaluate on the validation actors, predict the clip.
+# name arch window threads [epochs]: train, evaluate on the validation actors, predict the clip.
 run() {
-  local name=$1 arch=$2 window=$3 threads=$4
+  local name=$1 arch=$2 window=$3 threads=$4 n=${5:-$epochs}
   local t0; t0=$(date +%s)
   "$voiceface" --progress none --threads "$threads" train --data "$data" --arch "$arch" --window-ms "$window" \
-    --aus AU06,AU12 --epochs "$epochs" --batch 32 "${split[@]}" --seed 1 \
+    --aus AU06,AU12 --epochs "$n" --batch 32 "${split[@]}" --seed 1 \
     -o "$out/models/$name.vfm" --log "$out/logs/$name.csv" -y >"$out/logs/$name.out" 2>&1 || {
     echo "paper_experiment: training $name failed; see $out/logs/$name.out" >&2
     tail -5 "$out/logs/$name.out" >&2
@@ -99,6 +105,11 @@ else
   wait "$rest" || status=1
   [ "$status" = 0 ] || exit 1
 fi
+networks=(cnn-520 lstm-520 cnn-lstm-520 cnn-lstm-1040)
+if [ "$ours_epochs" -gt 0 ]; then
+  run cnn-bilstm-seq cnn-bilstm-seq 520 "$([ "$jobs" = 1 ] && echo 0 || echo 2)" "$ours_epochs"
+  networks+=(cnn-bilstm-seq)
+fi
 trained=$(date +%s)
 
 echo "paper_experiment: plotting" >&2
@@ -109,6 +120,7 @@ series() {  # column names...: one --series per network
     case $name in
       cnn-520) label="CNN 520 ms" ;; lstm-520) label="LSTM 520 ms" ;;
       cnn-lstm-520) label="CNN-LSTM 520 ms" ;; cnn-lstm-1040) label="CNN-LSTM 1040 ms" ;;
+      cnn-bilstm-seq) label="CNN-BiLSTM-seq (ours)" ;;
     esac
     printf -- '--series\n%s=%s:epoch:%s\n' "$label" "$out/logs/$name.csv" "$column"
   done
@@ -127,23 +139,26 @@ mapfile -t val3 < <(series val_motion cnn-520 cnn-lstm-520 cnn-lstm-1040)
   --xlabel epoch --ylabel "motion term M (normalized AU units)" "${val3[@]}"
 for au in AU06 AU12; do
   n=5; [ "$au" = AU12 ] && n=6
+  ours=()
+  [ "$ours_epochs" -gt 0 ] && ours=(--series "CNN-BiLSTM-seq (ours)=$out/tracks/cnn-bilstm-seq-$clip.csv:frame:${au}_r")
   "$plot" -o "$fig/fig$n-${au,,}.png" --title "$au of validation clip $clip (paper figure $n)" \
     --xlabel "frame (29.97 fps)" --ylabel "$au intensity (0-5)" \
     --series "ground truth (OpenFace)=$clip_labels:frame:${au}_r" \
     --series "CNN 520 ms=$out/tracks/cnn-520-$clip.csv:frame:${au}_r" \
-    --series "CNN-LSTM 1040 ms=$out/tracks/cnn-lstm-1040-$clip.csv:frame:${au}_r"
+    --series "CNN-LSTM 1040 ms=$out/tracks/cnn-lstm-1040-$clip.csv:frame:${au}_r" "${ours[@]}"
 done
 
 # The results table.
 {
   echo "# Paper experiment: results"
   echo
-  echo "$epochs epochs per network, batch 32 pairs, Adam 1e-3, seed 1; AU06 + AU12;"
+  echo "$epochs epochs per network of the paper's (cnn-bilstm-seq: $ours_epochs epochs of whole-take"
+  echo "minibatches, 8 takes each, if trained), batch 32 pairs, Adam 1e-3, seed 1; AU06 + AU12;"
   echo "validation actors $actors. Loss terms in normalized AU units (see src/train/trainer.h)."
   echo
   echo "| network | s/epoch | best epoch | train P (last) | train M (last) | val P (best ep.) | val M (best ep.) | val M (min) |"
   echo "|---|---|---|---|---|---|---|---|"
-  for name in cnn-520 lstm-520 cnn-lstm-520 cnn-lstm-1040; do
+  for name in "${networks[@]}"; do
     awk -F, -v name="$name" 'NR > 1 {
         secs += $11; n++; last_tp = $2; last_tm = $3
         if ($12 == 1) { best = $1; bp = $4; bm = $5 }
@@ -159,7 +174,7 @@ done
   echo "| AU | predictor | MAE | RMSE | r clip | r pooled | CCC clip | CCC pooled | velocity RMSE | jitter | OpenFace jitter |"
   echo "|---|---|---|---|---|---|---|---|---|---|---|"
   for au in AU06 AU12; do
-    for name in cnn-520 lstm-520 cnn-lstm-520 cnn-lstm-1040; do
+    for name in "${networks[@]}"; do
       awk -F, -v au="$au" -v name="$name" '
         function f(v) { return v == "" ? "-" : sprintf("%.3f", v) }
         $1 == au && $2 == "model" {

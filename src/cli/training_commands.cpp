@@ -47,7 +47,8 @@ struct TrainArgs {
   const train::TrainOptions defaults{};
   std::string data, arch = model::to_string(defaults.arch), aus = join_list(defaults.aus),
                     val_actors = join_list(defaults.val_actors), train_actors;
-  int window_ms = defaults.window_ms, epochs = defaults.epochs, batch = defaults.batch;
+  int window_ms = defaults.window_ms, epochs = defaults.epochs, batch = defaults.batch,
+      batch_takes = defaults.batch_takes;
   double learning_rate = defaults.learning_rate;
   std::uint64_t seed = defaults.seed;
   std::string output, log, resume;
@@ -66,11 +67,12 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
     auto args = std::make_shared<TrainArgs>();
     auto* cmd = app.add_subcommand("train", "train a model on speech with OpenFace AU tracks");
     cmd->add_option("--data", args->data, "RAVDESS-layout directory (audio/, openface/) or a manifest CSV")->required();
-    cmd->add_option("--arch", args->arch, "network: cnn, lstm, cnn-lstm (the paper's), or cnn-bilstm")->capture_default_str();
+    cmd->add_option("--arch", args->arch, "network: cnn, lstm, cnn-lstm (the paper's), cnn-bilstm or cnn-bilstm-seq")->capture_default_str();
     cmd->add_option("--window-ms", args->window_ms, "audio window per frame")->check(CLI::IsMember({520, 1040}))->capture_default_str();
     cmd->add_option("--aus", args->aus, "AUs to learn, comma-separated")->capture_default_str();
     cmd->add_option("--epochs", args->epochs, "epochs in total (a resumed run continues to this)")->check(CLI::Range(1, 100000))->capture_default_str();
-    cmd->add_option("--batch", args->batch, "consecutive-frame pairs per minibatch")->check(CLI::Range(1, 4096))->capture_default_str();
+    cmd->add_option("--batch", args->batch, "consecutive-frame pairs per minibatch (window networks)")->check(CLI::Range(1, 4096))->capture_default_str();
+    cmd->add_option("--batch-takes", args->batch_takes, "whole takes per minibatch (cnn-bilstm-seq)")->check(CLI::Range(1, 4096))->capture_default_str();
     cmd->add_option("--val-actors", args->val_actors, "validation actors, comma-separated")->capture_default_str();
     cmd->add_option("--train-actors", args->train_actors, "training actors (default: every other actor)");
     cmd->add_option("--lr", args->learning_rate, "Adam learning rate")->capture_default_str();
@@ -88,6 +90,7 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
                           options.aus = train::parse_au_list(args->aus);
                           options.epochs = args->epochs;
                           options.batch = args->batch;
+                          options.batch_takes = args->batch_takes;
                           options.val_actors = actors_or_none(args->val_actors);
                           options.train_actors = actors_or_none(args->train_actors);
                           options.learning_rate = args->learning_rate;

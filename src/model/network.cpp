@@ -1,6 +1,7 @@
 #include "model/network.h"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "common/error.h"
 
@@ -144,17 +145,16 @@ const std::vector<std::int64_t> kNarrowFormantChannels{32, 48, 64, 64, 64};
 constexpr std::int64_t kBiLstmFrameChannels = 32;
 constexpr std::int64_t kBiLstmHidden = 128;
 
-struct CnnBiLstmImpl final : AuNetworkImpl {
-  explicit CnnBiLstmImpl(const ModelSpec& spec) : AuNetworkImpl(spec) {
+// The frame stage our networks share: the narrow formant network, then a 1x1 convolution
+// to kBiLstmFrameChannels features per audio frame (registered first, as "formant" and
+// "projection", so the model file's tensor order starts with them).
+struct NarrowFrameStage : AuNetworkImpl {
+  explicit NarrowFrameStage(const ModelSpec& spec) : AuNetworkImpl(spec) {
     formant = register_module("formant", formant_network(kNarrowFormantChannels));
     projection = register_module(
         "projection", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(kNarrowFormantChannels.back(),
                                                                   kBiLstmFrameChannels, 1)),
                                      nn::ReLU()));
-    lstm = register_module("lstm", nn::LSTM(nn::LSTMOptions(kBiLstmFrameChannels, kBiLstmHidden)
-                                                .batch_first(true)
-                                                .bidirectional(true)));
-    head = register_module("head", output_head(2 * kBiLstmHidden, 128, au_count()));
   }
   torch::Tensor forward(torch::Tensor windows) override {
     return window_stage(to_frame_major(projection->forward(formant->forward(windows))));
@@ -162,6 +162,16 @@ struct CnnBiLstmImpl final : AuNetworkImpl {
   std::int64_t frame_channels() const override { return kBiLstmFrameChannels; }
   torch::Tensor frame_stage(torch::Tensor frames) override {
     return pointwise(projection, per_frame(formant, frames));
+  }
+  nn::Sequential formant{nullptr}, projection{nullptr};
+};
+
+struct CnnBiLstmImpl final : NarrowFrameStage {
+  explicit CnnBiLstmImpl(const ModelSpec& spec) : NarrowFrameStage(spec) {
+    lstm = register_module("lstm", nn::LSTM(nn::LSTMOptions(kBiLstmFrameChannels, kBiLstmHidden)
+                                                .batch_first(true)
+                                                .bidirectional(true)));
+    head = register_module("head", output_head(2 * kBiLstmHidden, 128, au_count()));
   }
   torch::Tensor window_stage(torch::Tensor frame_outputs) override {
     const torch::Tensor out = std::get<0>(lstm->forward(frame_outputs));  // [B, T, 2H]
@@ -172,12 +182,56 @@ struct CnnBiLstmImpl final : AuNetworkImpl {
     const torch::Tensor after = out.select(1, centre).narrow(1, kBiLstmHidden, kBiLstmHidden);
     return head->forward(torch::cat({before, after}, 1));
   }
-  nn::Sequential formant{nullptr}, projection{nullptr};
   nn::LSTM lstm{nullptr};
   nn::Sequential head{nullptr};
 };
 
+// --- CNN-BiLSTM-seq (ours) ----------------------------------------------------------------
+// Why: a window network recomputes its LSTM over the ~65 frames of every output frame's
+// window (each audio frame is read ~16 times at 30 fps), and sees 520 ms at most. Here the
+// same narrow frame stage feeds a temporal convolution (5 frames, 40 ms) and a two-layer
+// bidirectional LSTM that runs ONCE over the whole utterance, with an output per audio frame
+// (8 ms); the label frame's value is interpolated between the two nearest ones. Training an
+// epoch costs ~15x less, and every output sees the whole utterance: where the smile rises
+// is a matter of the whole sentence, not of half a second around the frame.
+constexpr std::int64_t kSeqConvChannels = 64;
+constexpr double kSeqDropout = 0.25;
+
+struct CnnBiLstmSeqImpl final : NarrowFrameStage {
+  explicit CnnBiLstmSeqImpl(const ModelSpec& spec) : NarrowFrameStage(spec) {
+    temporal = register_module(
+        "temporal", nn::Conv1d(nn::Conv1dOptions(kBiLstmFrameChannels, kSeqConvChannels, 5).padding(2)));
+    lstm = register_module("lstm", nn::LSTM(nn::LSTMOptions(kSeqConvChannels, kBiLstmHidden)
+                                                .num_layers(2)
+                                                .dropout(kSeqDropout)
+                                                .batch_first(true)
+                                                .bidirectional(true)));
+    dropout = register_module("dropout", nn::Dropout(kSeqDropout));
+    head = register_module("head", output_head(2 * kBiLstmHidden, 128, au_count()));
+  }
+  // A window's centre lies halfway between its frames T/2 - 1 and T/2.
+  torch::Tensor window_stage(torch::Tensor frame_outputs) override {
+    const torch::Tensor out = sequence_stage(frame_outputs);
+    const std::int64_t centre = out.size(1) / 2;
+    return 0.5 * (out.select(1, centre - 1) + out.select(1, centre));
+  }
+  bool reads_sequences() const override { return true; }
+  torch::Tensor sequence_stage(torch::Tensor frame_outputs) override {
+    const torch::Tensor local = torch::relu(temporal->forward(frame_outputs.transpose(1, 2))).transpose(1, 2);
+    const torch::Tensor out = std::get<0>(lstm->forward(local.contiguous()));  // [B, N, 2H]
+    return head->forward(dropout->forward(out));
+  }
+  nn::Conv1d temporal{nullptr};
+  nn::LSTM lstm{nullptr};
+  nn::Dropout dropout{nullptr};
+  nn::Sequential head{nullptr};
+};
+
 }  // namespace
+
+torch::Tensor AuNetworkImpl::sequence_stage(torch::Tensor) {
+  throw std::logic_error("the " + to_string(spec_.arch) + " network reads windows, not sequences");
+}
 
 std::string to_string(Architecture arch) {
   switch (arch) {
@@ -185,12 +239,14 @@ std::string to_string(Architecture arch) {
     case Architecture::lstm: return "lstm";
     case Architecture::cnn_lstm: return "cnn-lstm";
     case Architecture::cnn_bilstm: return "cnn-bilstm";
+    case Architecture::cnn_bilstm_seq: return "cnn-bilstm-seq";
   }
   return "unknown";
 }
 
 std::vector<Architecture> all_architectures() {
-  return {Architecture::cnn, Architecture::lstm, Architecture::cnn_lstm, Architecture::cnn_bilstm};
+  return {Architecture::cnn, Architecture::lstm, Architecture::cnn_lstm, Architecture::cnn_bilstm,
+          Architecture::cnn_bilstm_seq};
 }
 
 Architecture parse_architecture(const std::string& name) {
@@ -219,6 +275,7 @@ std::shared_ptr<AuNetworkImpl> make_network(const ModelSpec& spec) {
     case Architecture::lstm: return std::make_shared<LstmImpl>(spec);
     case Architecture::cnn_lstm: return std::make_shared<CnnLstmImpl>(spec);
     case Architecture::cnn_bilstm: return std::make_shared<CnnBiLstmImpl>(spec);
+    case Architecture::cnn_bilstm_seq: return std::make_shared<CnnBiLstmSeqImpl>(spec);
   }
   throw UsageError("unknown architecture");
 }

@@ -32,10 +32,12 @@ enum class Architecture {
   lstm,       // LSTM(K -> 256) over the window's frames, last step, FC 256-128-AUs
   cnn_lstm,   // the paper's proposal: formant convs, 1x1 convs to 1 channel, LSTM(1 -> 256),
               // last step, FC 256-128-AUs
-  cnn_bilstm  // ours: narrow formant convs, 1x1 to 32 channels, bidirectional LSTM(32 -> 2x128)
-              // read at the window's centre, FC 256-128-AUs (see network.cpp for why)
+  cnn_bilstm,  // ours: narrow formant convs, 1x1 to 32 channels, bidirectional LSTM(32 -> 2x128)
+               // read at the window's centre, FC 256-128-AUs (see network.cpp for why)
+  cnn_bilstm_seq  // ours: the same frame stage, then a temporal conv and a 2-layer BiLSTM over
+                  // the WHOLE utterance with an output per audio frame (a sequence network)
 };
-// "cnn", "lstm", "cnn-lstm", "cnn-bilstm".
+// "cnn", "lstm", "cnn-lstm", "cnn-bilstm", "cnn-bilstm-seq".
 std::string to_string(Architecture arch);
 // Inverse of to_string; throws UsageError naming the accepted values.
 Architecture parse_architecture(const std::string& name);
@@ -66,9 +68,21 @@ struct AuNetworkImpl : torch::nn::Module {
   // Frame-stage outputs of whole windows [B, T, C] -> [B, n_aus].
   virtual torch::Tensor window_stage(torch::Tensor frame_outputs) = 0;
 
+  // Sequence networks read a whole stretch of audio at once and give a value per audio
+  // frame; the predictor and the trainer feed them utterances instead of windows
+  // (window_stage still works: a window's value is read at its centre).
+  virtual bool reads_sequences() const { return false; }
+  // Frame-stage outputs of stretches [B, N, C] -> normalized AU values per audio frame
+  // [B, N, n_aus]. Only for sequence networks (std::logic_error otherwise).
+  virtual torch::Tensor sequence_stage(torch::Tensor frame_outputs);
+
 private:
   ModelSpec spec_;
 };
+
+// Silence a sequence network sees before and after every utterance, in audio frames
+// (256 ms), in training and in prediction alike, so that its edges look the same to it.
+constexpr std::int64_t kSequenceMarginFrames = 32;
 
 // A fresh, randomly initialized network for the spec (torch's default initialization;
 // seed with torch::manual_seed for reproducibility). Throws UsageError for an empty AU

@@ -48,30 +48,20 @@ torch::Tensor feature_rows(const features::AutocorrelationFrames& features, std:
   return rows;
 }
 
-}  // namespace
-
-AuTrack predict_track(const Model& model, const features::AutocorrelationFrames& features, std::int64_t frames,
-                      const PredictOptions& options, ProgressSink& progress) {
-  if (!model.network) throw UsageError("the model has no network");
-  if (features.config != model.spec.features)
-    throw UsageError("the features were computed with a different configuration than the model's");
-  if (options.batch <= 0) throw UsageError("the prediction batch must be positive");
-  set_threads(options.threads);
-
-  AuNetworkImpl& network = *model.network;
-  const std::int64_t window = features.config.window_frames();
-  const std::size_t aus = model.spec.aus.size();
-  AuTrack track(options.fps, model.spec.aus, frames);
-
-  torch::NoGradGuard no_grad;
-  EvalModeGuard eval(network);
-  progress.begin("predict", static_cast<long>(frames));
+// Window networks: windows centred on each output frame, `batch` at a time.
+std::vector<float> predict_windows(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
+                                   FrameRate fps, std::int64_t frames, int batch_size, ProgressSink& progress) {
+  features::FeatureConfig config = features.config;
+  config.window_ms = network.spec().features.window_ms;
+  const std::int64_t window = config.window_frames();
+  const auto aus = static_cast<std::size_t>(network.au_count());
+  std::vector<float> values(static_cast<std::size_t>(frames) * aus);
   std::vector<std::int64_t> starts;
-  for (std::int64_t first = 0; first < frames; first += options.batch) {
-    const std::int64_t batch = std::min<std::int64_t>(options.batch, frames - first);
+  for (std::int64_t first = 0; first < frames; first += batch_size) {
+    const std::int64_t batch = std::min<std::int64_t>(batch_size, frames - first);
     starts.resize(static_cast<std::size_t>(batch));
     for (std::int64_t i = 0; i < batch; ++i)
-      starts[static_cast<std::size_t>(i)] = features::window_start(options.fps.time_of(first + i), features.config);
+      starts[static_cast<std::size_t>(i)] = features::window_start(fps.time_of(first + i), config);
     // The frame stage runs once over every audio frame this batch's windows touch...
     const std::int64_t rows_from = starts.front();
     const std::int64_t rows_count = starts.back() + window - rows_from;
@@ -83,16 +73,92 @@ AuTrack predict_track(const Model& model, const features::AutocorrelationFrames&
       for (std::int64_t j = 0; j < window; ++j) idx[i * window + j] = starts[static_cast<std::size_t>(i)] - rows_from + j;
     const torch::Tensor windows = per_frame.index_select(0, index.flatten()).view({batch, window, per_frame.size(1)});
     const torch::Tensor out = network.window_stage(windows).contiguous();
-    const float* y = out.data_ptr<float>();
-    for (std::int64_t i = 0; i < batch; ++i) {
-      for (std::size_t a = 0; a < aus; ++a) {
-        const float v = y[static_cast<std::size_t>(i) * aus + a] * model.targets.stddev[a] + model.targets.mean[a];
-        track.set_value(first + i, a, std::isfinite(v) ? std::clamp(v, 0.0f, 5.0f) : 0.0f);
-      }
-    }
+    std::memcpy(values.data() + static_cast<std::size_t>(first) * aus, out.data_ptr<float>(),
+                static_cast<std::size_t>(batch) * aus * sizeof(float));
     progress.advance(static_cast<long>(first + batch));
   }
+  return values;
+}
+
+// Sequence networks: outputs for every audio frame of [-margin, count + margin), chunk by
+// chunk, then interpolated at the output frames' times.
+std::vector<float> predict_sequence(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
+                                    FrameRate fps, std::int64_t frames, ProgressSink& progress) {
+  const std::int64_t margin = kSequenceMarginFrames;
+  const std::int64_t begin = -margin, end = features.count + margin;
+  const auto aus = static_cast<std::size_t>(network.au_count());
+  std::vector<float> per_audio_frame(static_cast<std::size_t>(end - begin) * aus);
+  for (std::int64_t core = begin; core < end; core += kSequenceChunkFrames) {
+    const std::int64_t core_end = std::min(end, core + kSequenceChunkFrames);
+    const std::int64_t from = std::max(begin, core - kSequenceContextFrames);
+    const std::int64_t to = std::min(end, core_end + kSequenceContextFrames);
+    const torch::Tensor rows = network.frame_stage(feature_rows(features, from, to - from));
+    const torch::Tensor out = network.sequence_stage(rows.unsqueeze(0)).squeeze(0).contiguous();  // [to - from, n]
+    std::memcpy(per_audio_frame.data() + static_cast<std::size_t>(core - begin) * aus,
+                out.data_ptr<float>() + (core - from) * static_cast<std::int64_t>(aus),
+                static_cast<std::size_t>(core_end - core) * aus * sizeof(float));
+    // Progress in output frames: those whose time lies before this chunk's end.
+    const double done_seconds = static_cast<double>(core_end * features.config.hop_samples) / AnalysisSignal::kSampleRate;
+    progress.advance(static_cast<long>(std::min<std::int64_t>(frames, fps.frames_covering(std::max(0.0, done_seconds)))));
+  }
+  std::vector<float> values(static_cast<std::size_t>(frames) * aus);
+  for (std::int64_t n = 0; n < frames; ++n) {
+    const SequencePosition at = sequence_position(fps.time_of(n), features.config, features.count);
+    const float* a = per_audio_frame.data() + static_cast<std::size_t>(at.frame - begin) * aus;
+    const float* b = per_audio_frame.data() + static_cast<std::size_t>(at.next_frame - begin) * aus;
+    for (std::size_t k = 0; k < aus; ++k)
+      values[static_cast<std::size_t>(n) * aus + k] = static_cast<float>((1.0 - at.weight) * a[k] + at.weight * b[k]);
+  }
+  return values;
+}
+
+}  // namespace
+
+SequencePosition sequence_position(double t_seconds, const features::FeatureConfig& config, std::int64_t count) {
+  // Audio frame i is centred at (i * hop + frame / 2) / rate.
+  const double u = (t_seconds * AnalysisSignal::kSampleRate - config.frame_samples / 2.0) / config.hop_samples;
+  const double lo = static_cast<double>(-kSequenceMarginFrames);
+  const double hi = static_cast<double>(count + kSequenceMarginFrames - 1);
+  const double clamped = std::clamp(u, lo, hi);
+  SequencePosition at;
+  at.frame = static_cast<std::int64_t>(std::floor(clamped));
+  at.next_frame = std::min(at.frame + 1, count + kSequenceMarginFrames - 1);
+  at.weight = clamped - static_cast<double>(at.frame);
+  return at;
+}
+
+std::vector<float> predict_normalized(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
+                                      FrameRate fps, std::int64_t frames, int batch, ProgressSink& progress) {
+  const features::FeatureConfig& want = network.spec().features;
+  if (features.config.frame_samples != want.frame_samples || features.config.hop_samples != want.hop_samples ||
+      features.config.coefficients != want.coefficients)
+    throw UsageError("the features were computed with a different configuration than the model's");
+  if (batch <= 0) throw UsageError("the prediction batch must be positive");
+  torch::NoGradGuard no_grad;
+  EvalModeGuard eval(network);
+  progress.begin("predict", static_cast<long>(frames));
+  std::vector<float> values = network.reads_sequences() ? predict_sequence(network, features, fps, frames, progress)
+                                                        : predict_windows(network, features, fps, frames, batch, progress);
   progress.end();
+  return values;
+}
+
+AuTrack predict_track(const Model& model, const features::AutocorrelationFrames& features, std::int64_t frames,
+                      const PredictOptions& options, ProgressSink& progress) {
+  if (!model.network) throw UsageError("the model has no network");
+  if (features.config != model.spec.features)
+    throw UsageError("the features were computed with a different configuration than the model's");
+  set_threads(options.threads);
+  const std::vector<float> values =
+      predict_normalized(*model.network, features, options.fps, frames, options.batch, progress);
+  const std::size_t aus = model.spec.aus.size();
+  AuTrack track(options.fps, model.spec.aus, frames);
+  for (std::int64_t n = 0; n < frames; ++n) {
+    for (std::size_t a = 0; a < aus; ++a) {
+      const float v = values[static_cast<std::size_t>(n) * aus + a] * model.targets.stddev[a] + model.targets.mean[a];
+      track.set_value(n, a, std::isfinite(v) ? std::clamp(v, 0.0f, 5.0f) : 0.0f);
+    }
+  }
   return track;
 }
 

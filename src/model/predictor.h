@@ -1,12 +1,18 @@
 #pragma once
 // Predictor: a whole audio file -> an AuTrack, one frame per video frame.
 //
-// Frame n of the track is at time n / fps; its network input is the window centred on
-// that time (features::window_start). The autocorrelation features and the network's
-// frame stage are computed once per audio frame; windows are assembled from those rows,
-// and inference runs in batches under torch::NoGradGuard with the network in eval mode.
-// Outputs are de-normalized with the model's target statistics and clamped to 0-5.
+// Frame n of the track is at time n / fps. The autocorrelation features and the network's
+// frame stage are computed once per audio frame. A window network's input for frame n is
+// the window centred on its time (features::window_start), assembled from those rows, in
+// batches. A sequence network (AuNetworkImpl::reads_sequences) reads the whole file with
+// kSequenceMarginFrames of silence before and after, in cores of kSequenceChunkFrames
+// audio frames each read with kSequenceContextFrames of real audio on either side (so an
+// hour of audio costs memory for one chunk, not for the hour), and frame n's value is
+// interpolated between the outputs of the two audio frames nearest its time. All under
+// torch::NoGradGuard with the network in eval mode. Outputs are de-normalized with the
+// model's target statistics and clamped to 0-5.
 #include <cstdint>
+#include <vector>
 
 #include "audio/audio_clip.h"
 #include "common/frame_rate.h"
@@ -24,6 +30,27 @@ struct PredictOptions {
   // cache: on a 2-core CPU 64 windows ran ~1.5x faster per window than 256, ~3x than 1024.
   int batch = 64;
 };
+
+// Sequence networks' chunks, in audio frames: 8 s cores, 2 s of context on either side
+// (RAVDESS takes, 3-5 s, are read whole, as in training).
+constexpr std::int64_t kSequenceChunkFrames = 1000;
+constexpr std::int64_t kSequenceContextFrames = 250;
+
+// The network's normalized outputs, `frames` x n_aus row-major, for output frames at
+// fps.time_of(n), not de-normalized or clamped: what the predictor and the trainer's
+// validation both use. The features' per-frame parameters must match the network's; their
+// window_ms is ignored (the network's own is used).
+std::vector<float> predict_normalized(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
+                                      FrameRate fps, std::int64_t frames, int batch, ProgressSink& progress);
+
+// Where a sequence network's output for time t lies: between audio frames `frame` and
+// `next_frame` (in [-kSequenceMarginFrames, count + kSequenceMarginFrames)), `weight` of
+// the way to the next. Shared by the predictor and the trainer so both read the same spot.
+struct SequencePosition {
+  std::int64_t frame = 0, next_frame = 0;
+  double weight = 0;
+};
+SequencePosition sequence_position(double t_seconds, const features::FeatureConfig& config, std::int64_t count);
 
 // frames = fps.frames_covering(clip duration); every frame valid, confidence 1.
 AuTrack predict_track(const Model& model, const AudioClip& clip, const PredictOptions& options,

@@ -1,5 +1,8 @@
 #include "train/batch.h"
 
+#include "model/predictor.h"
+
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -138,6 +141,59 @@ torch::Tensor BatchAssembler::predict(model::AuNetworkImpl& network, const Batch
   const torch::Tensor windows =
       per_frame.index_select(0, batch.index).view({batch.windows, t_frames, per_frame.size(1)});
   return network.window_stage(windows);
+}
+
+BatchAssembler::SequenceBatch BatchAssembler::assemble_takes(const std::size_t* takes, std::size_t count) const {
+  const std::int64_t k = config_.coefficients;
+  const std::int64_t margin = model::kSequenceMarginFrames;
+  const auto n_aus = static_cast<std::int64_t>(data_.aus.size());
+  SequenceBatch batch;
+  batch.takes = static_cast<std::int64_t>(count);
+  for (std::size_t i = 0; i < count; ++i)
+    batch.length = std::max(batch.length, data_.takes.at(takes[i]).features.count + 2 * margin);
+  batch.frames = torch::zeros({batch.takes * batch.length, k});
+  float* rows = batch.frames.data_ptr<float>();
+
+  std::vector<std::int64_t> lower[2], upper[2];
+  std::vector<float> weight[2], targets[2];
+  for (std::size_t i = 0; i < count; ++i) {
+    const Take& take = data_.takes[takes[i]];
+    const std::int64_t base = static_cast<std::int64_t>(i) * batch.length;  // row of audio frame -margin
+    std::memcpy(rows + (base + margin) * k, take.features.values.data(),
+                static_cast<std::size_t>(take.features.count * k) * sizeof(float));
+    for (std::int64_t n = 0; n + 1 < take.frames(); ++n) {
+      if (!take.labels.valid(n) || !take.labels.valid(n + 1)) continue;
+      for (int side = 0; side < 2; ++side) {
+        const std::int64_t frame = n + side;
+        const model::SequencePosition at = model::sequence_position(take.frame_time(frame), config_, take.features.count);
+        lower[side].push_back(base + margin + at.frame);
+        upper[side].push_back(base + margin + at.next_frame);
+        weight[side].push_back(static_cast<float>(at.weight));
+        for (std::int64_t a = 0; a < n_aus; ++a)
+          targets[side].push_back((take.labels.value(frame, static_cast<std::size_t>(a)) - mean_[static_cast<std::size_t>(a)]) /
+                                  stddev_[static_cast<std::size_t>(a)]);
+      }
+    }
+  }
+  batch.pairs = static_cast<std::int64_t>(lower[0].size());
+  auto joined = [](std::vector<std::int64_t>& first, const std::vector<std::int64_t>& second) {
+    first.insert(first.end(), second.begin(), second.end());
+    return torch::tensor(first, torch::kInt64);
+  };
+  batch.lower = joined(lower[0], lower[1]);
+  batch.upper = joined(upper[0], upper[1]);
+  weight[0].insert(weight[0].end(), weight[1].begin(), weight[1].end());
+  batch.weight = torch::tensor(weight[0]).view({2 * batch.pairs, 1});
+  targets[0].insert(targets[0].end(), targets[1].begin(), targets[1].end());
+  batch.targets = torch::tensor(targets[0]).view({2 * batch.pairs, n_aus});
+  return batch;
+}
+
+torch::Tensor BatchAssembler::predict(model::AuNetworkImpl& network, const SequenceBatch& batch) {
+  const torch::Tensor per_frame = network.frame_stage(batch.frames);
+  const torch::Tensor out =
+      network.sequence_stage(per_frame.view({batch.takes, batch.length, per_frame.size(1)})).reshape({batch.takes * batch.length, -1});
+  return out.index_select(0, batch.lower) * (1 - batch.weight) + out.index_select(0, batch.upper) * batch.weight;
 }
 
 torch::Tensor BatchAssembler::windows(const FrameRef* refs, std::size_t count) const {

@@ -60,6 +60,23 @@ public:
   // gather, window stage.
   static torch::Tensor predict(model::AuNetworkImpl& network, const Batch& batch);
 
+  // A sequence network's minibatch: whole takes, each read as the predictor reads a file
+  // (kSequenceMarginFrames of silence before and after; model/predictor.h), zero-padded
+  // to the longest, and every pair of consecutive valid label frames in them, each frame's
+  // value interpolated where model::sequence_position puts it.
+  struct SequenceBatch {
+    torch::Tensor frames;                // [B * L, K]
+    std::int64_t takes = 0, length = 0;  // B, L
+    torch::Tensor lower, upper;          // [2P] rows of the [B * L] outputs around each frame
+    torch::Tensor weight;                // [2P, 1] the interpolation weight of `upper`
+    torch::Tensor targets;               // [2P, n_aus] normalized: rows 0..P-1 frame n of
+                                         // each pair, P..2P-1 frame n + 1 (pair_loss_terms)
+    std::int64_t pairs = 0;              // P
+  };
+  SequenceBatch assemble_takes(const std::size_t* takes, std::size_t count) const;
+  // Predictions [2P, n_aus] for it: frame stage, sequence stage, interpolation.
+  static torch::Tensor predict(model::AuNetworkImpl& network, const SequenceBatch& batch);
+
   // The plain form, for checking the fast one: windows [M, 1, T, K] by copy_window.
   torch::Tensor windows(const FrameRef* refs, std::size_t count) const;
 

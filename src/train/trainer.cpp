@@ -248,6 +248,7 @@ TrainResult train_model(const TrainOptions& options, ProgressSink& progress) {
 TrainResult train_model(const TrainOptions& options, const Dataset& data, ProgressSink& progress) {
   if (options.epochs < 1) throw UsageError("the number of epochs must be at least 1");
   if (options.batch < 1) throw UsageError("the batch size must be at least 1 pair");
+  if (options.batch_takes < 1) throw UsageError("the batch size must be at least 1 take");
   if (!(options.learning_rate > 0)) throw UsageError("the learning rate must be positive");
   if (data.aus != options.aus) throw UsageError("the data were loaded for other AUs than the options name");
   for (int actor : options.train_actors)
@@ -335,7 +336,15 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
       {"validation_frames", validation.frames()},
       {"validation_pairs", validation.pairs()},
       {"unpaired_files", data.unpaired_files}};
-  const std::string commit = options.commit.empty() ? find_git_commit(fs::current_path()) : options.commit;
+  std::string commit = options.commit;
+  if (commit.empty()) commit = find_git_commit(fs::current_path());
+  if (commit.empty()) {
+    // Run from elsewhere: the program itself usually sits in a build directory inside the
+    // checkout it was built from.
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) commit = find_git_commit(exe.parent_path());
+  }
 
   // Per-AU variance: squared normalized errors times it are squared errors on the 0-5 scale.
   const torch::Tensor variance = [&] {
@@ -348,11 +357,22 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
   int trained_epochs = 0;
   const int first_epoch = static_cast<int>(epochs.size()) + 1;
 
+  const bool sequences = model.network->reads_sequences();
+  std::vector<std::size_t> epoch_takes = train_takes;
   for (int epoch = first_epoch; epoch <= options.epochs; ++epoch) {
     const Clock::time_point start = Clock::now();
-    pairs = epoch_pairs(data, train_takes, rng);
-    std::shuffle(pairs.begin(), pairs.end(), rng);
-    const std::size_t batches_all = (pairs.size() + batch_size - 1) / batch_size;
+    // Window networks: disjoint consecutive-frame pairs, shuffled, `batch` a minibatch.
+    // Sequence networks: the takes, shuffled, `batch_takes` a minibatch, with every pair.
+    std::size_t batches_all = 0;
+    if (sequences) {
+      std::shuffle(epoch_takes.begin(), epoch_takes.end(), rng);
+      const auto per = static_cast<std::size_t>(options.batch_takes);
+      batches_all = (epoch_takes.size() + per - 1) / per;
+    } else {
+      pairs = epoch_pairs(data, train_takes, rng);
+      std::shuffle(pairs.begin(), pairs.end(), rng);
+      batches_all = (pairs.size() + batch_size - 1) / batch_size;
+    }
     const std::size_t batches = options.max_batches_per_epoch > 0
                                     ? std::min(batches_all, static_cast<std::size_t>(options.max_batches_per_epoch))
                                     : batches_all;
@@ -362,12 +382,26 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
     std::size_t seen = 0;
     model.network->train();
     for (std::size_t b = 0; b < batches; ++b) {
-      const std::size_t first = b * batch_size;
-      const std::size_t count = std::min(batch_size, pairs.size() - first);
-      const BatchAssembler::Batch batch = assembler.assemble_pairs(pairs.data() + first, count);
       optimizer.zero_grad();
-      const torch::Tensor predicted = BatchAssembler::predict(*model.network, batch);
-      const LossTerms terms = pair_loss_terms(predicted, batch.targets);
+      torch::Tensor predicted, targets;
+      std::size_t count = 0;  // pairs
+      if (sequences) {
+        const auto per = static_cast<std::size_t>(options.batch_takes);
+        const std::size_t first = b * per;
+        const BatchAssembler::SequenceBatch batch =
+            assembler.assemble_takes(epoch_takes.data() + first, std::min(per, epoch_takes.size() - first));
+        if (batch.pairs == 0) continue;
+        predicted = BatchAssembler::predict(*model.network, batch);
+        targets = batch.targets;
+        count = static_cast<std::size_t>(batch.pairs);
+      } else {
+        const std::size_t first = b * batch_size;
+        count = std::min(batch_size, pairs.size() - first);
+        const BatchAssembler::Batch batch = assembler.assemble_pairs(pairs.data() + first, count);
+        predicted = BatchAssembler::predict(*model.network, batch);
+        targets = batch.targets;
+      }
+      const LossTerms terms = pair_loss_terms(predicted, targets);
       const torch::Tensor loss = normalizer.combine(terms);
       loss.backward();
       if (options.clip_grad_norm > 0) torch::nn::utils::clip_grad_norm_(model.network->parameters(), options.clip_grad_norm);
@@ -376,7 +410,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
       // The AU-scale terms weigh each AU's squared error by its variance.
       {
         torch::NoGradGuard no_grad;
-        const torch::Tensor error = (predicted - batch.targets).detach();
+        const torch::Tensor error = (predicted - targets).detach();
         const auto n = static_cast<std::int64_t>(count);
         const torch::Tensor motion = error.narrow(0, n, n) - error.narrow(0, 0, n);
         sum_position_au += 0.5 * (error.pow(2) * variance).sum(1).mean().item<double>() * static_cast<double>(count);
@@ -398,7 +432,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
 
     ValidationResult validated;
     if (validation.frames() > 0) {
-      validated = validation.run(*model.network, assembler);
+      validated = validation.run(*model.network);
       record.val_position = validated.position;
       record.val_motion = validated.motion;
       record.val_position_au = validated.position_au;
@@ -433,6 +467,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
                               {"commit", commit.empty() ? "unknown" : commit},
                               {"epochs", epoch},
                               {"batch_pairs", options.batch},
+                              {"batch_takes", options.batch_takes},
                               {"learning_rate", options.learning_rate},
                               {"optimizer", "Adam"},
                               {"seed", options.seed},

@@ -51,6 +51,8 @@ struct TrainOptions {
   std::vector<std::string> aus{"AU06", "AU12", "AU25", "AU26"};
   int epochs = 30;                       // total; a resumed run continues up to this many
   int batch = 32;                        // consecutive-frame pairs per minibatch (64 windows)
+  int batch_takes = 8;                   // sequence networks: whole takes per minibatch (an
+                                         // epoch visits every training take once)
   std::vector<int> val_actors{17, 18, 19, 20};
   std::vector<int> train_actors;         // empty = every actor not in val_actors (and unknown ones)
   double learning_rate = 1e-3;           // Adam (defaults otherwise: betas 0.9/0.999, eps 1e-8)
@@ -66,7 +68,8 @@ struct TrainOptions {
   int max_batches_per_epoch = 0;         // 0 = every pair each epoch (tests use a few)
   double clip_grad_norm = 0;             // 0 = off (the paper does not clip)
   std::string command_line;              // recorded in the model file
-  std::string commit;                    // recorded in the model file; empty = read from .git
+  std::string commit;                    // recorded in the model file; empty = read from the .git
+                                         // of the working directory, else of the program's
   // Called after each epoch with its record, e.g. to print a line; may be empty.
   std::function<void(const EpochRecord&)> on_epoch;
 };

@@ -3,7 +3,14 @@
 #include <algorithm>
 #include <limits>
 
+#include "common/progress.h"
+#include "model/predictor.h"
+
 namespace voiceface::train {
+namespace {
+// Output frames per inference batch of the window networks (model::PredictOptions).
+constexpr int kValidationBatch = 64;
+}  // namespace
 
 ValidationSet::ValidationSet(const Dataset& data, std::vector<std::size_t> takes, model::TargetNormalization targets)
     : data_(data), takes_(std::move(takes)), targets_(std::move(targets)) {
@@ -31,28 +38,16 @@ ValidationSet::ValidationSet(const Dataset& data, std::vector<std::size_t> takes
   constant_motion_ = pairs_ > 0 ? motion / static_cast<double>(pairs_) : 0.0;
 }
 
-ValidationResult ValidationSet::run(model::AuNetworkImpl& network, BatchAssembler& assembler) const {
+ValidationResult ValidationSet::run(model::AuNetworkImpl& network) const {
   ValidationResult result;
   const std::size_t n_aus = data_.aus.size();
-  const bool was_training = network.is_training();
-  network.eval();
-  {
-    torch::NoGradGuard no_grad;
-    for (std::size_t t : takes_) {
-      const Take& take = data_.takes[t];
-      std::vector<FrameRef> refs(static_cast<std::size_t>(take.frames()));
-      for (std::size_t n = 0; n < refs.size(); ++n) refs[n] = {static_cast<std::uint32_t>(t), static_cast<std::uint32_t>(n)};
-      std::vector<float> values;
-      if (!refs.empty()) {
-        const BatchAssembler::Batch batch = assembler.assemble(refs.data(), refs.size());
-        const torch::Tensor predicted = BatchAssembler::predict(network, batch).contiguous();
-        const float* p = predicted.data_ptr<float>();
-        values.assign(p, p + predicted.numel());
-      }
-      result.predictions.push_back(std::move(values));
-    }
+  NullProgress quiet;
+  for (std::size_t t : takes_) {
+    const Take& take = data_.takes[t];
+    // Exactly what the predictor gives for the take (model/predictor.h).
+    result.predictions.push_back(model::predict_normalized(network, take.features, take.labels.rate(), take.frames(),
+                                                           kValidationBatch, quiet));
   }
-  network.train(was_training);
 
   double position = 0, motion = 0, position_au = 0, motion_au = 0;
   for (std::size_t i = 0; i < takes_.size(); ++i) {

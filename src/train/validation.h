@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "model/model_file.h"
-#include "train/batch.h"
 #include "train/dataset.h"
 #include "train/metrics.h"
 
@@ -32,9 +31,9 @@ public:
   double constant_position() const { return constant_position_; }
   double constant_motion() const { return constant_motion_; }
 
-  // Predicts every frame of every take (eval mode, no gradients; the network's mode is
-  // restored after) and computes the terms.
-  ValidationResult run(model::AuNetworkImpl& network, BatchAssembler& assembler) const;
+  // Predicts every frame of every take as the predictor does (model::predict_normalized:
+  // eval mode, no gradients; the network's mode is restored after) and computes the terms.
+  ValidationResult run(model::AuNetworkImpl& network) const;
 
   // Per-AU metrics of a run's predictions, de-normalized and clamped to 0-5 as the
   // predictor outputs them.

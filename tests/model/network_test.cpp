@@ -77,6 +77,15 @@ Count expected(Architecture arch, int window_ms, std::int64_t aus) {
       c.linear(256, 128);
       c.linear(128, aus);
       break;
+    case Architecture::cnn_bilstm_seq:
+      c.formant({32, 48, 64, 64, 64});
+      c.conv(64, 32, 1, 1);
+      c.conv(32, 64, 5, 1);  // the temporal convolution
+      c.lstm(64, 128, 2);    // two bidirectional layers
+      c.lstm(256, 128, 2);
+      c.linear(256, 128);
+      c.linear(128, aus);
+      break;
   }
   return c;
 }
@@ -147,8 +156,7 @@ TEST_P(EveryNetwork, FrameStageThenWindowStageEqualsForward) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllArchitectures, EveryNetwork,
-                         ::testing::Combine(::testing::Values(Architecture::cnn, Architecture::lstm,
-                                                              Architecture::cnn_lstm, Architecture::cnn_bilstm),
+                         ::testing::Combine(::testing::ValuesIn(all_architectures()),
                                             ::testing::Values(520, 1040)),
                          [](const auto& param_info) {
                            std::string name = to_string(std::get<0>(param_info.param));
@@ -156,6 +164,34 @@ INSTANTIATE_TEST_SUITE_P(AllArchitectures, EveryNetwork,
                              if (ch == '-') ch = '_';
                            return name + "_" + std::to_string(std::get<1>(param_info.param));
                          });
+
+TEST(SequenceNetwork, GivesAValuePerAudioFrameFromTheWholeUtterance) {
+  torch::manual_seed(4);
+  const auto net = make_network(spec_for(Architecture::cnn_bilstm_seq, 520, {"AU06", "AU12", "AU25"}));
+  ASSERT_TRUE(net->reads_sequences());
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const std::int64_t N = 300;
+  const auto frames = torch::rand({2 * N, 32}) * 2 - 1;
+  const auto out = net->sequence_stage(net->frame_stage(frames).view({2, N, net->frame_channels()}));
+  ASSERT_EQ(out.sizes().vec(), (std::vector<std::int64_t>{2, N, 3}));
+  // Changing the last second of the utterance changes the output at its start: the
+  // context is the whole utterance, not a window.
+  auto changed = frames.clone();
+  changed.narrow(0, N - 125, 125).uniform_(-1, 1);
+  const auto out2 = net->sequence_stage(net->frame_stage(changed).view({2, N, net->frame_channels()}));
+  EXPECT_GT((out2[0][0] - out[0][0]).abs().max().item<float>(), 0.0f);
+  // Rows of the batch do not mix.
+  EXPECT_TRUE(torch::allclose(out2[1], out[1]));
+}
+
+TEST(SequenceNetwork, WindowNetworksRefuseSequences) {
+  for (const Architecture arch : all_architectures()) {
+    const auto net = make_network(spec_for(arch, 520));
+    if (net->reads_sequences()) continue;
+    EXPECT_THROW(net->sequence_stage(torch::zeros({1, 10, net->frame_channels()})), std::logic_error) << to_string(arch);
+  }
+}
 
 TEST(Architecture, NamesRoundTrip) {
   for (const Architecture arch : all_architectures()) EXPECT_EQ(parse_architecture(to_string(arch)), arch);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "audio/decode.h"
 #include "audio/resample.h"
@@ -91,6 +92,7 @@ TEST(Predictor, SharedFrameStageMatchesPlainWindowedForward) {
   for (const Architecture arch : all_architectures()) {
     for (const int window_ms : {520, 1040}) {
       const Model m = saved_and_loaded(arch, window_ms, dir);
+      if (m.network->reads_sequences()) continue;  // no windows: see SequenceChunksMatchOnePass
       auto config = features.config;
       config.window_ms = window_ms;
       auto f = features;
@@ -130,9 +132,65 @@ TEST(Predictor, SharedFrameStageMatchesPlainWindowedForward) {
   }
 }
 
+// A sequence network reads a long file in chunks with context (predictor.h); that must
+// give what one pass over the whole file gives.
+TEST(Predictor, SequenceChunksMatchOnePass) {
+  ScratchDir dir;
+  const Model m = saved_and_loaded(Architecture::cnn_bilstm_seq, 520, dir);
+  // ~21 s of real speech: the first take six times over, several chunks.
+  const auto take = features::autocorrelation_frames(to_analysis(first_take()), m.spec.features);
+  features::AutocorrelationFrames f = take;
+  for (int i = 1; i < 6; ++i) f.values.insert(f.values.end(), take.values.begin(), take.values.end());
+  f.count = 6 * take.count;
+  ASSERT_GT(f.count + 2 * kSequenceMarginFrames, 2 * kSequenceChunkFrames);
+  const FrameRate fps{30000, 1001};
+  const std::int64_t frames = fps.frames_covering(static_cast<double>(f.count) * 0.008);
+  NullProgress quiet;
+  at::set_num_threads(1);
+  const std::vector<float> chunked = predict_normalized(*m.network, f, fps, frames, 64, quiet);
+
+  // One pass: every audio frame of [-margin, count + margin) at once, interpolated here.
+  torch::NoGradGuard no_grad;
+  m.network->eval();
+  const std::int64_t margin = kSequenceMarginFrames, length = f.count + 2 * margin;
+  torch::Tensor rows = torch::zeros({length, 32});
+  std::memcpy(rows.data_ptr<float>() + margin * 32, f.values.data(), f.values.size() * sizeof(float));
+  const torch::Tensor out =
+      m.network->sequence_stage(m.network->frame_stage(rows).unsqueeze(0)).squeeze(0).contiguous();
+  double max_diff = 0.0;
+  for (std::int64_t n = 0; n < frames; ++n) {
+    const SequencePosition at = sequence_position(fps.time_of(n), f.config, f.count);
+    for (std::int64_t a = 0; a < 4; ++a) {
+      const double expected = (1 - at.weight) * out[at.frame + margin][a].item<double>() +
+                              at.weight * out[at.next_frame + margin][a].item<double>();
+      max_diff = std::max(max_diff, std::abs(expected - chunked[static_cast<std::size_t>(n * 4 + a)]));
+    }
+  }
+  EXPECT_LT(max_diff, 1e-4);
+}
+
+TEST(Predictor, SequencePositionsFollowTheAudioFrames) {
+  const features::FeatureConfig config;
+  // Audio frame i is centred at i * 8 ms + 8 ms.
+  SequencePosition at = sequence_position(0.008 + 10 * 0.008, config, 100);
+  EXPECT_EQ(at.frame, 10);
+  EXPECT_NEAR(at.weight, 0.0, 1e-9);
+  at = sequence_position(0.008 + 10.25 * 0.008, config, 100);
+  EXPECT_EQ(at.frame, 10);
+  EXPECT_EQ(at.next_frame, 11);
+  EXPECT_NEAR(at.weight, 0.25, 1e-9);
+  at = sequence_position(0.0, config, 100);  // before frame 0's centre: in the silent margin
+  EXPECT_EQ(at.frame, -1);
+  at = sequence_position(100.0, config, 100);  // far past the end: the margin's last frame
+  EXPECT_EQ(at.frame, 100 + kSequenceMarginFrames - 1);
+  EXPECT_EQ(at.next_frame, at.frame);
+}
+
 TEST(Predictor, OddInputsWork) {
   ScratchDir dir;
-  const Model m = saved_and_loaded(Architecture::cnn_bilstm, 1040, dir);
+  for (const auto& [arch, window_ms] : {std::pair{Architecture::cnn_bilstm, 1040}, std::pair{Architecture::cnn_bilstm_seq, 520}}) {
+  SCOPED_TRACE(to_string(arch));
+  const Model m = saved_and_loaded(arch, window_ms, dir);
   NullProgress quiet;
   PredictOptions options;
   options.threads = 1;
@@ -182,6 +240,7 @@ TEST(Predictor, OddInputsWork) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("broken.wav: ", 0), 0u) << e.what();
   }
+  }
 }
 
 TEST(Predictor, OutputsAreClampedAndDeNormalized) {
@@ -215,11 +274,16 @@ TEST(Predictor, ReportsProgressAndRefusesMismatchedFeatures) {
   const AudioClip clip = first_take();
   PredictOptions one_thread;
   one_thread.threads = 1;
-  const AuTrack track = predict_track(m, clip, one_thread, progress);
-  EXPECT_EQ(progress.step, "predict");
-  EXPECT_EQ(progress.total, track.frames());
-  EXPECT_EQ(progress.last, track.frames());
-  EXPECT_EQ(progress.ends, 1);
+  for (const Architecture arch : {Architecture::lstm, Architecture::cnn_bilstm_seq}) {
+    progress.step.clear();
+    progress.total = progress.last = -1;
+    progress.ends = 0;
+    const AuTrack track = predict_track(saved_and_loaded(arch, 520, dir), clip, one_thread, progress);
+    EXPECT_EQ(progress.step, "predict");
+    EXPECT_EQ(progress.total, track.frames());
+    EXPECT_EQ(progress.last, track.frames());
+    EXPECT_EQ(progress.ends, 1);
+  }
 
   features::FeatureConfig other;
   other.window_ms = 1040;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "model/network.h"
+#include "model/predictor.h"
 #include "support/test_support.h"
 #include "train/batch.h"
 #include "train/dataset.h"
@@ -98,6 +99,49 @@ INSTANTIATE_TEST_SUITE_P(Architectures, BatchPath,
                                            std::make_tuple(model::Architecture::cnn_lstm, 520),
                                            std::make_tuple(model::Architecture::cnn_lstm, 1040),
                                            std::make_tuple(model::Architecture::cnn_bilstm, 1040)));
+
+// A sequence network's minibatch of whole takes gives, for a take read alone, exactly what
+// the predictor gives for that take; in a batch, the longest take too (the others get
+// extra silence after their margin, as padding).
+TEST(BatchPath, SequenceBatchMatchesThePredictor) {
+  at::set_num_threads(1);
+  const std::vector<TakeSource> all = find_ravdess_takes(voiceface::testing::ravdess_dir());
+  NullProgress quiet;
+  const Dataset data = load_dataset({all[0], all[1]}, {"AU06", "AU12"}, features::FeatureConfig{}, quiet);
+  const features::FeatureConfig config;
+  torch::manual_seed(6);
+  auto network = model::make_network({model::Architecture::cnn_bilstm_seq, config, {"AU06", "AU12"}});
+  network->eval();
+  BatchAssembler assembler(data, config, {0.5f, 1.0f}, {2.0f, 0.5f});
+  const std::size_t longer = data.takes[0].features.count >= data.takes[1].features.count ? 0 : 1;
+  for (const std::vector<std::size_t>& takes : {std::vector<std::size_t>{longer}, std::vector<std::size_t>{1 - longer, longer}}) {
+    const BatchAssembler::SequenceBatch batch = assembler.assemble_takes(takes.data(), takes.size());
+    torch::NoGradGuard no_grad;
+    const torch::Tensor fast = BatchAssembler::predict(*network, batch);
+    ASSERT_EQ(fast.size(0), 2 * batch.pairs);
+    // Rows of the longer take: the pairs come take by take, so its are the last ones of
+    // each half.
+    const Take& take = data.takes[longer];
+    const std::vector<float> predicted = model::predict_normalized(*network, take.features, take.labels.rate(), take.frames(), 64, quiet);
+    std::vector<std::int64_t> firsts;
+    for (std::int64_t n = 0; n + 1 < take.frames(); ++n)
+      if (take.labels.valid(n) && take.labels.valid(n + 1)) firsts.push_back(n);
+    const auto own = static_cast<std::int64_t>(firsts.size());
+    ASSERT_GT(own, 10);
+    ASSERT_GE(batch.pairs, own);
+    for (std::int64_t i = 0; i < own; ++i) {
+      for (int side = 0; side < 2; ++side) {
+        const std::int64_t row = side * batch.pairs + batch.pairs - own + i;
+        const std::int64_t frame = firsts[static_cast<std::size_t>(i)] + side;
+        for (std::int64_t a = 0; a < 2; ++a) {
+          ASSERT_NEAR(fast[row][a].item<float>(), predicted[static_cast<std::size_t>(frame * 2 + a)], 1e-4);
+          const float target = (take.labels.value(frame, static_cast<std::size_t>(a)) - (a == 0 ? 0.5f : 1.0f)) / (a == 0 ? 2.0f : 0.5f);
+          ASSERT_NEAR(batch.targets[row][a].item<float>(), target, 1e-6);
+        }
+      }
+    }
+  }
+}
 
 TEST(BatchPath, GradientsFlowToEveryParameter) {
   const std::vector<TakeSource> all = find_ravdess_takes(voiceface::testing::ravdess_dir());

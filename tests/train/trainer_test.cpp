@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -98,6 +99,51 @@ TEST(Training, AFewStepsOnRealDataLowerTheLoss) {
   EXPECT_LT(relative, 1.6) << "P " << before.first << " -> " << after.first << ", M " << before.second << " -> "
                            << after.second;
   EXPECT_LT(after.first, before.first);
+}
+
+TEST(Training, SequenceNetworkLearnsFromWholeTakes) {
+  at::set_num_threads(1);
+  const Dataset& data = small_data();
+  const std::vector<std::size_t> train = take_indices(data, {17}, false);
+  const AuStatistics stats = au_statistics(data, train);
+  features::FeatureConfig config;
+  torch::manual_seed(12);
+  auto network = model::make_network({model::Architecture::cnn_bilstm_seq, config, data.aus});
+  BatchAssembler assembler(data, config, stats.mean, stats.stddev);
+  const std::vector<std::size_t> batch_takes(train.begin(), train.begin() + 4);
+  const BatchAssembler::SequenceBatch batch = assembler.assemble_takes(batch_takes.data(), batch_takes.size());
+  const auto terms_now = [&] {
+    torch::NoGradGuard no_grad;
+    network->eval();
+    const LossTerms terms = pair_loss_terms(BatchAssembler::predict(*network, batch), batch.targets);
+    network->train();
+    return std::pair{terms.position.item<double>(), terms.motion.item<double>()};
+  };
+  const auto before = terms_now();
+  torch::optim::Adam adam(network->parameters(), torch::optim::AdamOptions(1e-3));
+  RunningTermNormalizer normalizer;
+  for (int step = 0; step < 30; ++step) {
+    adam.zero_grad();
+    normalizer.combine(pair_loss_terms(BatchAssembler::predict(*network, batch), batch.targets)).backward();
+    adam.step();
+  }
+  const auto after = terms_now();
+  // Dropout makes its steps noisier than the CNN's: 30 of them must take a tenth off the
+  // position term without raising the motion term.
+  EXPECT_LT(after.first, 0.9 * before.first) << "P " << before.first << " -> " << after.first;
+  EXPECT_LT(after.second, before.second) << "M " << before.second << " -> " << after.second;
+
+  // And through the trainer: an epoch of whole takes, validated, saved, loadable.
+  ScratchDir dir;
+  TrainOptions options = small_options(dir, "seq");
+  options.arch = model::Architecture::cnn_bilstm_seq;
+  options.batch_takes = 3;
+  options.epochs = 1;
+  NullProgress quiet;
+  const TrainResult result = train_model(options, data, quiet);
+  ASSERT_EQ(result.epochs.size(), 1u);
+  EXPECT_TRUE(std::isfinite(result.epochs[0].val_position));
+  EXPECT_EQ(model::load_model(options.output).spec.arch, model::Architecture::cnn_bilstm_seq);
 }
 
 TEST(Training, SameSeedSameCurveAndFilesSayWhatTheyHold) {
