@@ -81,25 +81,52 @@ std::vector<float> predict_windows(AuNetworkImpl& network, const features::Autoc
 }
 
 // Sequence networks: outputs for every audio frame of [-margin, count + margin), chunk by
-// chunk, then interpolated at the output frames' times.
+// chunk, then interpolated at the output frames' times. Chunks of equal length (all but
+// the first and last of a long file) go through the network together, up to
+// kSequenceChunksPerBatch at a time: the LSTM's steps are serial, so one step for 16
+// chunks costs little more than for one.
+constexpr std::size_t kSequenceChunksPerBatch = 16;
+
 std::vector<float> predict_sequence(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
                                     FrameRate fps, std::int64_t frames, ProgressSink& progress) {
   const std::int64_t margin = kSequenceMarginFrames;
   const std::int64_t begin = -margin, end = features.count + margin;
   const auto aus = static_cast<std::size_t>(network.au_count());
-  std::vector<float> per_audio_frame(static_cast<std::size_t>(end - begin) * aus);
+  const int coefficients = features.config.coefficients;
+  struct Chunk {
+    std::int64_t core, core_end, from, to;  // audio frames: the core it fills, the rows it reads
+  };
+  std::vector<Chunk> chunks;
   for (std::int64_t core = begin; core < end; core += kSequenceChunkFrames) {
     const std::int64_t core_end = std::min(end, core + kSequenceChunkFrames);
-    const std::int64_t from = std::max(begin, core - kSequenceContextFrames);
-    const std::int64_t to = std::min(end, core_end + kSequenceContextFrames);
-    const torch::Tensor rows = network.frame_stage(feature_rows(features, from, to - from));
-    const torch::Tensor out = network.sequence_stage(rows.unsqueeze(0)).squeeze(0).contiguous();  // [to - from, n]
-    std::memcpy(per_audio_frame.data() + static_cast<std::size_t>(core - begin) * aus,
-                out.data_ptr<float>() + (core - from) * static_cast<std::int64_t>(aus),
-                static_cast<std::size_t>(core_end - core) * aus * sizeof(float));
-    // Progress in output frames: those whose time lies before this chunk's end.
-    const double done_seconds = static_cast<double>(core_end * features.config.hop_samples) / AnalysisSignal::kSampleRate;
+    chunks.push_back({core, core_end, std::max(begin, core - kSequenceContextFrames),
+                      std::min(end, core_end + kSequenceContextFrames)});
+  }
+  std::vector<float> per_audio_frame(static_cast<std::size_t>(end - begin) * aus);
+  for (std::size_t first = 0; first < chunks.size();) {
+    const std::int64_t length = chunks[first].to - chunks[first].from;
+    std::size_t last = first + 1;
+    while (last < chunks.size() && last - first < kSequenceChunksPerBatch &&
+           chunks[last].to - chunks[last].from == length)
+      ++last;
+    const auto batch = static_cast<std::int64_t>(last - first);
+    torch::Tensor rows = torch::empty({batch * length, coefficients});
+    for (std::int64_t b = 0; b < batch; ++b)
+      rows.narrow(0, b * length, length).copy_(feature_rows(features, chunks[first + static_cast<std::size_t>(b)].from, length));
+    const torch::Tensor per_frame = network.frame_stage(rows);
+    const torch::Tensor out =
+        network.sequence_stage(per_frame.view({batch, length, per_frame.size(1)})).contiguous();  // [B, L, n]
+    for (std::int64_t b = 0; b < batch; ++b) {
+      const Chunk& c = chunks[first + static_cast<std::size_t>(b)];
+      std::memcpy(per_audio_frame.data() + static_cast<std::size_t>(c.core - begin) * aus,
+                  out.data_ptr<float>() + (b * length + c.core - c.from) * static_cast<std::int64_t>(aus),
+                  static_cast<std::size_t>(c.core_end - c.core) * aus * sizeof(float));
+    }
+    // Progress in output frames: those whose time lies before the last chunk's end.
+    const double done_seconds =
+        static_cast<double>(chunks[last - 1].core_end * features.config.hop_samples) / AnalysisSignal::kSampleRate;
     progress.advance(static_cast<long>(std::min<std::int64_t>(frames, fps.frames_covering(std::max(0.0, done_seconds)))));
+    first = last;
   }
   std::vector<float> values(static_cast<std::size_t>(frames) * aus);
   for (std::int64_t n = 0; n < frames; ++n) {

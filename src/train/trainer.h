@@ -51,7 +51,7 @@ struct TrainOptions {
   std::vector<std::string> aus{"AU06", "AU12", "AU25", "AU26"};
   int epochs = 30;                       // total; a resumed run continues up to this many
   int batch = 32;                        // consecutive-frame pairs per minibatch (64 windows)
-  int batch_takes = 8;                   // sequence networks: whole takes per minibatch (an
+  int batch_takes = 4;                   // sequence networks: whole takes per minibatch (an
                                          // epoch visits every training take once)
   std::vector<int> val_actors{17, 18, 19, 20};
   std::vector<int> train_actors;         // empty = every actor not in val_actors (and unknown ones)

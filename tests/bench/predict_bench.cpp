@@ -1,9 +1,15 @@
 // Predict speed of each architecture: audio seconds per wall second with 2 threads (and 1,
 // for comparison on a busy machine, where OpenMP threads that wait for each other lose), on a
 // real 4 s RAVDESS take and on 60 s of takes joined end to end. The networks are randomly
-// initialized: speed does not depend on the weights. Counter "audio_x" is the speed.
+// initialized: speed does not depend on the weights. Counter "audio_x" is the speed. Last,
+// the built-in default model (the one `make` uses) on ONE HOUR of speech (the 60 s joined
+// 60 times), with the process's peak memory ("max_rss_mb"): the long input the tests leave
+// to a benchmark.
 //   build/tests/bench/predict_bench [--benchmark_filter=cnn-lstm]
+//   build/tests/bench/predict_bench --benchmark_filter=hour
 #include <benchmark/benchmark.h>
+
+#include <sys/resource.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -54,19 +60,40 @@ const AudioClip& minute() {
   return clip;
 }
 
-void predict(benchmark::State& state, model::Architecture arch, int window_ms, const AudioClip& (*clip)(), int threads) {
-  model::ModelSpec spec;
-  spec.arch = arch;
-  spec.features.window_ms = window_ms;
-  spec.aus = {"AU06", "AU12", "AU25", "AU26"};
-  const model::Model m = model::make_model(spec);
-  const AudioClip& audio = clip();
+const AudioClip& hour() {
+  static const AudioClip clip = [] {
+    AudioClip joined = minute();
+    joined.source = "one hour of RAVDESS takes";
+    joined.samples.reserve(joined.samples.size() * 60);
+    for (int i = 1; i < 60; ++i) joined.samples.insert(joined.samples.end(), minute().samples.begin(), minute().samples.end());
+    return joined;
+  }();
+  return clip;
+}
+
+void predict_with(benchmark::State& state, const model::Model& m, const AudioClip& audio, int threads) {
   model::PredictOptions options;
   options.threads = threads;
   NullProgress quiet;
   for (auto _ : state) benchmark::DoNotOptimize(model::predict_track(m, audio, options, quiet));
   state.counters["audio_x"] =
       benchmark::Counter(audio.duration_seconds() * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["max_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+void predict(benchmark::State& state, model::Architecture arch, int window_ms, const AudioClip& (*clip)(), int threads) {
+  model::ModelSpec spec;
+  spec.arch = arch;
+  spec.features.window_ms = window_ms;
+  spec.aus = {"AU06", "AU12", "AU25", "AU26"};
+  predict_with(state, model::make_model(spec), clip(), threads);
+}
+
+void predict_default_hour(benchmark::State& state) {
+  const model::Model m = model::load_default_model();
+  predict_with(state, m, hour(), 2);
 }
 
 void register_all() {
@@ -85,6 +112,10 @@ void register_all() {
       }
     }
   }
+  benchmark::RegisterBenchmark("predict/default-model/threads:2/hour", predict_default_hour)
+      ->Unit(benchmark::kSecond)
+      ->UseRealTime()
+      ->Iterations(1);
 }
 
 }  // namespace

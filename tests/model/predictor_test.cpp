@@ -137,12 +137,13 @@ TEST(Predictor, SharedFrameStageMatchesPlainWindowedForward) {
 TEST(Predictor, SequenceChunksMatchOnePass) {
   ScratchDir dir;
   const Model m = saved_and_loaded(Architecture::cnn_bilstm_seq, 520, dir);
-  // ~21 s of real speech: the first take six times over, several chunks.
+  // ~42 s of real speech: the first take twelve times over, several chunks, three or more
+  // of the same length (read together as one batch).
   const auto take = features::autocorrelation_frames(to_analysis(first_take()), m.spec.features);
   features::AutocorrelationFrames f = take;
-  for (int i = 1; i < 6; ++i) f.values.insert(f.values.end(), take.values.begin(), take.values.end());
-  f.count = 6 * take.count;
-  ASSERT_GT(f.count + 2 * kSequenceMarginFrames, 2 * kSequenceChunkFrames);
+  for (int i = 1; i < 12; ++i) f.values.insert(f.values.end(), take.values.begin(), take.values.end());
+  f.count = 12 * take.count;
+  ASSERT_GT(f.count + 2 * kSequenceMarginFrames, 5 * kSequenceChunkFrames);
   const FrameRate fps{30000, 1001};
   const std::int64_t frames = fps.frames_covering(static_cast<double>(f.count) * 0.008);
   NullProgress quiet;
