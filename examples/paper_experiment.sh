@@ -107,7 +107,7 @@ else
 fi
 networks=(cnn-520 lstm-520 cnn-lstm-520 cnn-lstm-1040)
 if [ "$ours_epochs" -gt 0 ]; then
-  run cnn-bilstm-seq cnn-bilstm-seq 520 "$([ "$jobs" = 1 ] && echo 0 || echo 2)" "$ours_epochs"
+  run cnn-bilstm-seq cnn-bilstm-seq 520 "$([ "$jobs" = 1 ] && echo 0 || echo 1)" "$ours_epochs"
   networks+=(cnn-bilstm-seq)
 fi
 trained=$(date +%s)
