@@ -122,10 +122,6 @@ BatchAssembler::Batch BatchAssembler::assemble_list(const std::vector<FrameRef>&
   return batch;
 }
 
-BatchAssembler::Batch BatchAssembler::assemble(const FrameRef* refs, std::size_t count) {
-  return assemble_list(std::vector<FrameRef>(refs, refs + count));
-}
-
 BatchAssembler::Batch BatchAssembler::assemble_pairs(const FrameRef* refs, std::size_t count) {
   std::vector<FrameRef> list(2 * count);
   for (std::size_t i = 0; i < count; ++i) {

@@ -50,8 +50,6 @@ public:
     torch::Tensor targets;  // [M, n_aus] normalized
     std::int64_t windows = 0;  // M
   };
-  // Windows centred on the given label frames, in the given order.
-  Batch assemble(const FrameRef* refs, std::size_t count);
   // The windows of pairs: refs[i] and its next frame; rows 0..B-1 the first frames, rows
   // B..2B-1 the second ones (the layout pair_loss_terms expects).
   Batch assemble_pairs(const FrameRef* refs, std::size_t count);

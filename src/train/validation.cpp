@@ -7,10 +7,6 @@
 #include "model/predictor.h"
 
 namespace voiceface::train {
-namespace {
-// Output frames per inference batch of the window networks (model::PredictOptions).
-constexpr int kValidationBatch = 64;
-}  // namespace
 
 ValidationSet::ValidationSet(const Dataset& data, std::vector<std::size_t> takes, model::TargetNormalization targets)
     : data_(data), takes_(std::move(takes)), targets_(std::move(targets)) {
@@ -46,7 +42,7 @@ ValidationResult ValidationSet::run(model::AuNetworkImpl& network) const {
     const Take& take = data_.takes[t];
     // Exactly what the predictor gives for the take (model/predictor.h).
     result.predictions.push_back(model::predict_normalized(network, take.features, take.labels.rate(), take.frames(),
-                                                           kValidationBatch, quiet));
+                                                           model::PredictOptions{}.batch, quiet));
   }
 
   double position = 0, motion = 0, position_au = 0, motion_au = 0;
