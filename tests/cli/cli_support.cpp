@@ -8,11 +8,29 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace voiceface::testing {
 namespace fs = std::filesystem;
+
+void expect_finished_video(const Mp4Info& info, int width, int height, std::int64_t frames, int sample_rate) {
+  const Mp4StreamInfo* video = info.video();
+  const Mp4StreamInfo* audio = info.audio();
+  ASSERT_TRUE(video && audio);
+  EXPECT_EQ(video->codec_name, "h264");
+  EXPECT_EQ(video->pix_fmt, "yuv420p");
+  EXPECT_EQ(video->width, width);
+  EXPECT_EQ(video->height, height);
+  EXPECT_EQ(video->decoded_frames, frames);
+  EXPECT_EQ(audio->codec_name, "aac");
+  EXPECT_EQ(audio->sample_rate, sample_rate);
+  EXPECT_DOUBLE_EQ(video->start_time, 0.0);
+  EXPECT_DOUBLE_EQ(audio->start_time, 0.0);
+  EXPECT_NEAR(video->duration, audio->duration, 1.0 / 30);
+  EXPECT_TRUE(info.faststart);
+}
 
 namespace {
 std::vector<RavdessTake> takes_by_length() {

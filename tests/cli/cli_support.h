@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "common/frame_rate.h"
+#include "mux/mp4_probe.h"
 #include "support/test_support.h"
 
 namespace voiceface::testing {
@@ -38,6 +39,11 @@ Wav read_wav(const std::filesystem::path& path);
 // ceil(samples / sample_rate * rate), in integers: the frame count a video covering the
 // whole audio must have.
 std::int64_t frames_covering(std::int64_t samples, int sample_rate, FrameRate rate);
+
+// The finished video a command writes, as a player sees it: H.264 yuv420p at width x
+// height with `frames` decoded frames, AAC at `sample_rate`, both streams starting at 0
+// and ending within a 30 fps frame of each other, "moov" before "mdat" (faststart).
+void expect_finished_video(const Mp4Info& info, int width, int height, std::int64_t frames, int sample_rate);
 
 // Every name in `dir`, hidden ones (temporary files) included, sorted.
 std::vector<std::string> list_dir(const std::filesystem::path& dir);

@@ -37,21 +37,9 @@ TEST(CompareCommand, TwoTracksOfARealTakeToMp4) {
   const std::int64_t frames = frames_covering(source.frames(), source.sample_rate, FrameRate{30, 1});
   const Mp4Info info = probe_mp4(out);
   ASSERT_EQ(info.streams.size(), 2u);
-  const Mp4StreamInfo* video = info.video();
-  const Mp4StreamInfo* audio = info.audio();
-  ASSERT_TRUE(video && audio);
-  EXPECT_EQ(video->codec_name, "h264");
-  EXPECT_EQ(video->pix_fmt, "yuv420p");
-  EXPECT_EQ(video->width, 1280);  // the layout's default size
-  EXPECT_EQ(video->height, 720);
-  EXPECT_EQ(video->frame_rate, (FrameRate{30, 1}));
-  EXPECT_EQ(video->decoded_frames, frames);
-  EXPECT_EQ(audio->codec_name, "aac");
-  EXPECT_EQ(audio->sample_rate, source.sample_rate);
-  EXPECT_DOUBLE_EQ(video->start_time, 0.0);
-  EXPECT_DOUBLE_EQ(audio->start_time, 0.0);
-  EXPECT_NEAR(video->duration, audio->duration, 1.0 / 30);
-  EXPECT_TRUE(info.faststart);
+  expect_finished_video(info, 1280, 720, frames, source.sample_rate);  // the layout's default size
+  ASSERT_TRUE(info.video());
+  EXPECT_EQ(info.video()->frame_rate, (FrameRate{30, 1}));
   const std::vector<float> decoded = decode_audio_mono(out);
   EXPECT_GT(best_alignment(source.mono, decoded, 64).correlation, 0.95);
 }

@@ -95,21 +95,8 @@ TEST(MakeCommand, SpeechToFinishedVideo) {
   ASSERT_EQ(result.exit_code, 0) << show(args, result);
 
   const Mp4Info info = probe_mp4(dir / "face.mp4");
-  const Mp4StreamInfo* video = info.video();
-  const Mp4StreamInfo* audio = info.audio();
-  ASSERT_TRUE(video && audio);
-  EXPECT_EQ(video->codec_name, "h264");
-  EXPECT_EQ(video->pix_fmt, "yuv420p");
-  EXPECT_EQ(video->width, 512);
-  EXPECT_EQ(video->height, 512);
   const std::int64_t frames = frames_covering(wav.frames(), wav.sample_rate, FrameRate{30, 1});
-  EXPECT_EQ(video->decoded_frames, frames);
-  EXPECT_EQ(audio->codec_name, "aac");
-  EXPECT_EQ(audio->sample_rate, wav.sample_rate);
-  EXPECT_DOUBLE_EQ(video->start_time, 0.0);
-  EXPECT_DOUBLE_EQ(audio->start_time, 0.0);
-  EXPECT_NEAR(video->duration, audio->duration, 1.0 / 30);
-  EXPECT_TRUE(info.faststart);
+  expect_finished_video(info, 512, 512, frames, wav.sample_rate);
 
   // The saved track is the one the video was drawn from: same frame count.
   EXPECT_EQ(read_openface_csv(dir / "face.csv").frames(), frames);
