@@ -16,16 +16,12 @@ extern char** environ;
 namespace voiceface::testing {
 namespace fs = std::filesystem;
 
-fs::path data_dir() {
-  if (const char* env = std::getenv("VOICEFACE_DATA"); env && *env) return fs::path(env);
-  return fs::weakly_canonical(fs::path(VOICEFACE_TEST_DATA));
-}
-fs::path ravdess_dir() { return data_dir() / "ravdess"; }
 fs::path source_dir() { return fs::path(VOICEFACE_SOURCE_DIR); }
 fs::path binary_dir() { return fs::path(VOICEFACE_BINARY_DIR); }
 
-std::vector<RavdessTake> ravdess_takes() {
-  const fs::path manifest = ravdess_dir() / "MANIFEST.csv";
+namespace {
+std::vector<RavdessTake> read_takes(const fs::path& dir) {
+  const fs::path manifest = dir / "MANIFEST.csv";
   std::ifstream in(manifest);
   if (!in) throw std::runtime_error("cannot read " + manifest.string());
   std::vector<RavdessTake> takes;
@@ -38,9 +34,31 @@ std::vector<RavdessTake> ravdess_takes() {
     std::getline(fields, audio, ',');
     std::getline(fields, labels, ',');
     std::getline(fields, frames, ',');
-    takes.push_back({ravdess_dir() / audio, ravdess_dir() / labels, std::stoi(frames)});
+    takes.push_back({dir / audio, dir / labels, std::stoi(frames)});
   }
   return takes;
+}
+}  // namespace
+
+fs::path ravdess_dir() { return source_dir() / "tests" / "data" / "ravdess"; }
+std::vector<RavdessTake> ravdess_takes() { return read_takes(ravdess_dir()); }
+
+fs::path data_dir() {
+  if (const char* env = std::getenv("VOICEFACE_DATA"); env && *env) return fs::path(env);
+  return fs::weakly_canonical(fs::path(VOICEFACE_TEST_DATA));
+}
+bool have_corpus() { return fs::is_regular_file(data_dir() / "ravdess" / "MANIFEST.csv"); }
+fs::path corpus_ravdess_dir() {
+  if (!have_corpus()) throw std::runtime_error(corpus_missing_message());
+  return data_dir() / "ravdess";
+}
+std::vector<RavdessTake> corpus_ravdess_takes() { return read_takes(corpus_ravdess_dir()); }
+
+std::string corpus_missing_message() {
+  return std::string(kCorpusMissingMark) + " no " + (data_dir() / "ravdess" / "MANIFEST.csv").string() +
+         ". This test needs the full RAVDESS happy-speech corpus with OpenFace AU labels: set "
+         "VOICEFACE_DATA to a directory holding ravdess/ (README.md, \"The full corpus\", says how "
+         "to get the audio from its Zenodo record and make the labels with OpenFace FeatureExtraction -aus).";
 }
 
 ScratchDir::ScratchDir() {

@@ -7,21 +7,42 @@
 
 namespace voiceface::testing {
 
-// ../shared/data (or $VOICEFACE_DATA).
-std::filesystem::path data_dir();
-// data_dir()/ravdess
-std::filesystem::path ravdess_dir();
 // The repository root and the build directory.
 std::filesystem::path source_dir();
 std::filesystem::path binary_dir();
 
-// Every (audio, labels) pair listed in ravdess/MANIFEST.csv, as absolute paths.
+// One (audio, labels) pair of a MANIFEST.csv in the RAVDESS layout, as absolute paths.
 struct RavdessTake {
   std::filesystem::path audio;
   std::filesystem::path labels;
   int frames = 0;
 };
+
+// ---- the fixture: always there ----
+// tests/data/ravdess: 24 real takes (two of each of actors 01-08 and 17-20) in the
+// corpus's own layout, audio as FLAC. Tests that need real speech and labels use this.
+std::filesystem::path ravdess_dir();
+// Every take its MANIFEST.csv lists.
 std::vector<RavdessTake> ravdess_takes();
+
+// ---- the full corpus: only where the user has it ----
+// $VOICEFACE_DATA, or ../shared/data beside the checkout.
+std::filesystem::path data_dir();
+// True when data_dir()/ravdess/MANIFEST.csv exists.
+bool have_corpus();
+// data_dir()/ravdess and its 159 takes; only after have_corpus() said yes.
+std::filesystem::path corpus_ravdess_dir();
+std::vector<RavdessTake> corpus_ravdess_takes();
+// Why a test was skipped: what it needs and where to get it. Starts with
+// kCorpusMissingMark so that .ci/run can count these skips apart from any other.
+inline constexpr const char* kCorpusMissingMark = "[needs the RAVDESS corpus]";
+std::string corpus_missing_message();
+
+// Skips the calling test (or SetUp) when the full corpus is absent, saying why.
+#define VOICEFACE_REQUIRE_CORPUS()                                                    \
+  do {                                                                               \
+    if (!::voiceface::testing::have_corpus()) GTEST_SKIP() << ::voiceface::testing::corpus_missing_message(); \
+  } while (false)
 
 // A fresh empty directory under the system temp dir, removed with everything in it when
 // the object goes away.
