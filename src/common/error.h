@@ -2,8 +2,10 @@
 // The project's exception types. Each failure class maps to one exit code in main
 // (docs/cli.md): a library throws the class that says whose fault the failure is, with
 // the file name and the problem in the message, and never decides how the program exits.
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace voiceface {
 
@@ -30,6 +32,13 @@ public:
 
 // "<path>: <problem>", the one form every file-related message takes.
 std::string file_message(const std::string& path, const std::string& problem);
+
+// A value from a file, for a message: the text when it is at most `max_chars` long,
+// otherwise its start and its length (7777777777... (1000000 characters)), so that a
+// hostile file cannot make a message a megabyte long. quoted_excerpt puts the text in
+// single quotes ('7777777777...' (1000000 characters)).
+std::string excerpt(std::string_view text, std::size_t max_chars = 40);
+std::string quoted_excerpt(std::string_view text, std::size_t max_chars = 40);
 
 // Walks a std::throw_with_nested chain into one line: "outer: inner: innermost".
 std::string describe(const std::exception& e);
