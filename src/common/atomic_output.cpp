@@ -1,14 +1,60 @@
 #include "common/atomic_output.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <random>
 #include <system_error>
+#include <utility>
 
 #include "common/error.h"
 
 namespace voiceface {
 namespace fs = std::filesystem;
+
+namespace {
+
+const char* const kAlreadyExists = "already exists (pass --overwrite to replace it)";
+
+// A file descriptor closed on every path out; close() itself is checked by whoever needs
+// its verdict (release() hands the descriptor over).
+struct Descriptor {
+  int fd = -1;
+  explicit Descriptor(int d) : fd(d) {}
+  ~Descriptor() {
+    if (fd >= 0) ::close(fd);
+  }
+  Descriptor(const Descriptor&) = delete;
+  Descriptor& operator=(const Descriptor&) = delete;
+  int release() { return std::exchange(fd, -1); }
+};
+
+// rename() that fails with EEXIST instead of replacing. renameat2 is atomic; where the
+// file system does not support it (EINVAL), a hard link followed by removing the old
+// name gives the same guarantee for files. Directories cannot be linked: for them the
+// check and the rename are two steps.
+int rename_no_replace(const fs::path& from, const fs::path& to) {
+  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_NOREPLACE) == 0) return 0;
+  if (errno != EINVAL && errno != ENOSYS) return errno;
+  std::error_code ec;
+  if (fs::is_directory(fs::symlink_status(from, ec))) {
+    if (name_taken(to)) return EEXIST;
+    return ::rename(from.c_str(), to.c_str()) == 0 ? 0 : errno;
+  }
+  if (::link(from.c_str(), to.c_str()) != 0) return errno;
+  ::unlink(from.c_str());
+  return 0;
+}
+
+}  // namespace
+
+bool name_taken(const fs::path& path) {
+  std::error_code ec;
+  return fs::symlink_status(path, ec).type() != fs::file_type::not_found && !ec;
+}
 
 void ensure_writable_directory(const fs::path& dir, bool create) {
   const fs::path d = dir.empty() ? fs::path(".") : dir;
@@ -23,14 +69,12 @@ void ensure_writable_directory(const fs::path& dir, bool create) {
     throw OutputError(file_message(d.string(), "output directory is not writable"));
 }
 
-AtomicOutput::AtomicOutput(fs::path target, Overwrite overwrite) : target_(std::move(target)) {
+AtomicOutput::AtomicOutput(fs::path target, Overwrite overwrite) : target_(std::move(target)), overwrite_(overwrite) {
   std::error_code ec;
-  if (fs::exists(target_, ec)) {
-    if (fs::is_directory(target_, ec))
-      throw OutputError(file_message(target_.string(), "is a directory"));
-    if (overwrite == Overwrite::refuse)
-      throw OutputError(file_message(target_.string(), "already exists (pass --overwrite to replace it)"));
-  }
+  if (fs::is_directory(target_, ec)) throw OutputError(file_message(target_.string(), "is a directory"));
+  // symlink_status: a dangling link is a name the user made, not a free one.
+  if (name_taken(target_) && overwrite == Overwrite::refuse)
+    throw OutputError(file_message(target_.string(), kAlreadyExists));
   ensure_writable_directory(target_.parent_path(), false);
   std::random_device rd;
   const auto tag = std::to_string(rd() % 1000000u);
@@ -45,11 +89,45 @@ AtomicOutput::~AtomicOutput() {
   }
 }
 
+void AtomicOutput::write_temp(const void* data, std::size_t size) {
+  const auto fail = [&](const char* what) {
+    const int error = errno;
+    throw OutputError(file_message(target_.string(), std::string(what) + ": " + std::strerror(error)));
+  };
+  Descriptor file(::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666));
+  if (file.fd < 0) fail("cannot create");
+  const auto* bytes = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t wrote = ::write(file.fd, bytes, size);
+    if (wrote < 0 && errno == EINTR) continue;
+    if (wrote <= 0) {
+      if (wrote == 0) errno = ENOSPC;
+      fail("cannot write");
+    }
+    bytes += wrote;
+    size -= static_cast<std::size_t>(wrote);
+  }
+  // Some file systems (NFS, quotas) report a full disk only here.
+  if (::close(file.release()) != 0) fail("cannot write");
+}
+
 void AtomicOutput::commit() {
-  std::error_code ec;
-  fs::rename(temp_, target_, ec);
-  if (ec) throw OutputError(file_message(target_.string(), "cannot move finished file into place: " + ec.message()));
+  move_into_place(temp_, target_, overwrite_);
   committed_ = true;
+}
+
+void move_into_place(const fs::path& from, const fs::path& to, Overwrite overwrite) {
+  if (overwrite == Overwrite::refuse) {
+    // The target was free when the work started; something may have taken the name since.
+    const int error = rename_no_replace(from, to);
+    if (error == EEXIST || error == ENOTEMPTY) throw OutputError(file_message(to.string(), kAlreadyExists));
+    if (error != 0)
+      throw OutputError(file_message(to.string(), std::string("cannot move finished file into place: ") + std::strerror(error)));
+    return;
+  }
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (ec) throw OutputError(file_message(to.string(), "cannot move finished file into place: " + ec.message()));
 }
 
 }  // namespace voiceface

@@ -2,6 +2,7 @@
 // Writing an output file so that readers never see half of it: write to a temporary file
 // beside the target, then rename over the target on success. If the writer fails or
 // throws, the destructor removes the temporary and the target is left as it was.
+#include <cstddef>
 #include <filesystem>
 #include <string>
 
@@ -11,8 +12,9 @@ enum class Overwrite { refuse, allow };
 
 class AtomicOutput {
 public:
-  // Throws OutputError if the target exists and `overwrite` is refuse, or if its directory
-  // does not exist or is not writable (checked now, before any long work starts).
+  // Throws OutputError if the target exists (a symbolic link counts, even a dangling one)
+  // and `overwrite` is refuse, or if its directory does not exist or is not writable
+  // (checked now, before any long work starts).
   explicit AtomicOutput(std::filesystem::path target, Overwrite overwrite = Overwrite::refuse);
   ~AtomicOutput();
   AtomicOutput(const AtomicOutput&) = delete;
@@ -23,14 +25,29 @@ public:
   const std::filesystem::path& temp_path() const { return temp_; }
   const std::filesystem::path& target() const { return target_; }
 
-  // Renames the temporary onto the target. Throws OutputError if that fails.
+  // Writes `size` bytes to the temporary file, checking every write and the close, so
+  // that a full disk is an OutputError naming the target, never a short file.
+  void write_temp(const void* data, std::size_t size);
+
+  // Moves the temporary onto the target (move_into_place). Throws OutputError if that
+  // fails, and, with Overwrite::refuse, if the target appeared while the work ran.
   void commit();
 
 private:
   std::filesystem::path target_;
   std::filesystem::path temp_;
+  Overwrite overwrite_;
   bool committed_ = false;
 };
+
+// Renames `from` to `to`. With Overwrite::refuse it never replaces anything at `to`
+// (renameat2's RENAME_NOREPLACE, or link + unlink where the file system lacks it): an
+// existing `to` is an OutputError "to: already exists (pass --overwrite to replace it)",
+// and `from` is left where it was. Any other failure is an OutputError naming `to`.
+void move_into_place(const std::filesystem::path& from, const std::filesystem::path& to, Overwrite overwrite);
+
+// True when something, even a dangling symbolic link, has this name.
+bool name_taken(const std::filesystem::path& path);
 
 // Checks that `dir` exists (creating it when `create` is set) and is writable; throws
 // OutputError naming it otherwise.
