@@ -15,10 +15,12 @@ extern "C" {
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <system_error>
 
@@ -91,11 +93,101 @@ std::string av_error_text(int code) {
   throw InputError(file_message(path.string(), problem));
 }
 
+// libsndfile could not decode the file: decode_audio then gives FFmpeg a try. Any other
+// InputError (a limit, a damaged sample) is final.
+class SndfileCannotDecode : public InputError {
+public:
+  using InputError::InputError;
+};
+
+// ---- the limits (decode.h) ----
+
+void check_format(const fs::path& path, long long sample_rate, long long channels) {
+  if (channels < 1 || channels > kMaxChannels)
+    fail(path, std::to_string(channels) + " channels (voiceface reads 1 to " + std::to_string(kMaxChannels) + ")");
+  if (sample_rate < kMinSampleRate || sample_rate > kMaxSampleRate)
+    fail(path, "sample rate of " + std::to_string(sample_rate) + " Hz (voiceface reads " + std::to_string(kMinSampleRate) +
+                   " to " + std::to_string(kMaxSampleRate) + " Hz; a damaged header, or not a recording)");
+}
+
+// Called before the clip grows to `samples`: an endless or enormous stream stops at the
+// limit instead of exhausting memory.
+void check_length(const fs::path& path, std::size_t samples, const AudioClip& clip) {
+  if (static_cast<std::int64_t>(samples) <= kMaxSamples) return;
+  char hours[32];
+  std::snprintf(hours, sizeof hours, "%.1f", static_cast<double>(kMaxSamples) / clip.channels / clip.sample_rate / 3600);
+  fail(path, "too long: voiceface holds a clip in memory and reads at most " + std::to_string(kMaxSamples) +
+                 " samples, " + hours + " hours at " + std::to_string(clip.sample_rate) + " Hz with " +
+                 std::to_string(clip.channels) + (clip.channels == 1 ? " channel" : " channels") + "; cut it into parts");
+}
+
+// Room for what the header says the file holds, but never more than one float per byte
+// of the file (PCM and FLAC need fewer): a header claiming ten hours on a one-second file
+// must not make us reserve gigabytes.
+void reserve_for(AudioClip& clip, std::int64_t declared_samples, std::uintmax_t file_size) {
+  const auto cap = std::min<std::uintmax_t>(file_size, static_cast<std::uintmax_t>(kMaxSamples));
+  if (declared_samples > 0) clip.samples.reserve(static_cast<std::size_t>(std::min<std::uintmax_t>(declared_samples, cap)));
+}
+
+// A NaN, an infinity or an absurd value is damage, not sound (decode.h says why it is
+// refused rather than replaced). One pass, stopping at the first.
+void check_samples(const fs::path& path, const AudioClip& clip) {
+  const auto bad = std::find_if(clip.samples.begin(), clip.samples.end(),
+                                [](float v) { return !(std::fabs(v) <= kMaxSampleMagnitude); });
+  if (bad == clip.samples.end()) return;
+  const auto index = static_cast<std::int64_t>(bad - clip.samples.begin());
+  const std::int64_t frame = index / clip.channels;
+  char what[160];
+  if (std::isnan(*bad)) {
+    std::snprintf(what, sizeof what, "is NaN (not a number)");
+  } else if (std::isinf(*bad)) {
+    std::snprintf(what, sizeof what, "is %sinfinity", *bad < 0 ? "-" : "+");
+  } else {
+    std::snprintf(what, sizeof what, "is %g, beyond +-%g (60 dB above full scale)", static_cast<double>(*bad),
+                  static_cast<double>(kMaxSampleMagnitude));
+  }
+  char where[96];
+  std::snprintf(where, sizeof where, "sample %lld (at %.3f s, channel %d of %d) ", static_cast<long long>(frame),
+                static_cast<double>(frame) / clip.sample_rate, static_cast<int>(index % clip.channels) + 1, clip.channels);
+  fail(path, std::string(where) + what + ": the file is damaged (audio samples must be finite numbers)");
+}
+
 // ---- what the file is, before any decoder sees it ----
 
+struct FileHead {
+  std::string magic;       // the first bytes, enough to recognise the container
+  std::uintmax_t size = 0;
+};
+
+// The channel count and sample rate a RIFF WAVE header declares, read by hand for the
+// message when libsndfile refuses the header (for 0 Hz it says only "SF_INFO struct
+// incomplete").
+std::optional<std::pair<long long, long long>> declared_wav_format(const fs::path& path) {
+  const std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "rb"));
+  if (!file) return std::nullopt;
+  std::array<unsigned char, 4096> head{};
+  const std::size_t got = std::fread(head.data(), 1, head.size(), file.get());
+  const auto le = [&](std::size_t at, int bytes) {
+    long long v = 0;
+    for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | head[at + static_cast<std::size_t>(i)];
+    return v;
+  };
+  if (got < 12 || std::memcmp(head.data(), "RIFF", 4) != 0 || std::memcmp(head.data() + 8, "WAVE", 4) != 0)
+    return std::nullopt;
+  for (std::size_t at = 12; at + 8 <= got;) {
+    const auto size = static_cast<std::size_t>(le(at + 4, 4));
+    if (std::memcmp(head.data() + at, "fmt ", 4) == 0) {
+      if (at + 16 > got) return std::nullopt;
+      return std::make_pair(le(at + 12, 4), le(at + 10, 2));  // rate, channels
+    }
+    at += 8 + size + (size & 1);
+  }
+  return std::nullopt;
+}
+
 // Existence, type, size and readability, each with its own message; returns the first
-// bytes, enough to recognise the container.
-std::string check_file_and_read_magic(const fs::path& path) {
+// bytes, enough to recognise the container, and the size.
+FileHead check_file_and_read_magic(const fs::path& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (status.type() == fs::file_type::not_found) fail(path, "no such file");
@@ -111,8 +203,10 @@ std::string check_file_and_read_magic(const fs::path& path) {
   std::array<char, 12> head{};
   const std::size_t got = std::fread(head.data(), 1, head.size(), file.get());
   if (got == 0 && std::ferror(file.get())) fail(path, std::string("cannot read: ") + std::strerror(errno));
-  return std::string(head.data(), got);
+  return {std::string(head.data(), got), size};
 }
+
+bool is_iso_media(const std::string& magic) { return magic.size() >= 8 && magic.compare(4, 4, "ftyp") == 0; }
 
 // True for the containers libsndfile is the reference reader for. A RIFF file shorter
 // than its 12-byte preamble still counts as a (broken) WAV, so that the error speaks of WAV.
@@ -130,7 +224,7 @@ bool is_sndfile_container(const std::string& magic) {
 
 // ---- libsndfile: WAV, FLAC, Ogg, AIFF ----
 
-AudioClip decode_with_sndfile(const fs::path& path) {
+AudioClip decode_with_sndfile(const fs::path& path, std::uintmax_t file_size) {
   // Why an sf_open failed is kept in one process-wide slot (sf_error(nullptr)); the lock
   // keeps another thread's failure from overwriting ours before we read it.
   static std::mutex open_mutex;
@@ -139,15 +233,19 @@ AudioClip decode_with_sndfile(const fs::path& path) {
   SndfilePtr file(sf_open(path.c_str(), SFM_READ, &info));
   if (!file) {
     const int code = sf_error(nullptr);
+    const std::string why = sf_strerror(nullptr);
+    open_lock.unlock();
+    // A header with an impossible rate or channel count gets the same message as any
+    // other out-of-range format, not libsndfile's internal-sounding one.
+    if (const auto declared = declared_wav_format(path)) check_format(path, declared->first, declared->second);
     const char* what = code == SF_ERR_MALFORMED_FILE        ? "corrupt or truncated header"
                        : code == SF_ERR_UNSUPPORTED_ENCODING ? "unsupported sample encoding"
                        : code == SF_ERR_SYSTEM               ? "cannot read"
                                                              : "unrecognised or damaged header";
-    fail(path, std::string(what) + " (libsndfile: " + sf_strerror(nullptr) + ")");
+    throw SndfileCannotDecode(file_message(path.string(), std::string(what) + " (libsndfile: " + why + ")"));
   }
   open_lock.unlock();
-  if (info.channels <= 0) fail(path, "corrupt header: " + std::to_string(info.channels) + " channels");
-  if (info.samplerate <= 0) fail(path, "corrupt header: sample rate " + std::to_string(info.samplerate));
+  check_format(path, info.samplerate, info.channels);
 
   AudioClip clip;
   clip.source = path.string();
@@ -155,19 +253,21 @@ AudioClip decode_with_sndfile(const fs::path& path) {
   clip.channels = info.channels;
   // The header's length is only a hint (it may overstate a truncated file), so it sizes
   // the reservation but not the read, which goes on until the data runs out.
-  constexpr sf_count_t kReserveLimit = sf_count_t{1} << 28;
-  if (info.frames > 0 && info.frames < kReserveLimit) clip.samples.reserve(static_cast<std::size_t>(info.frames * info.channels));
+  reserve_for(clip, info.frames > 0 ? std::min<sf_count_t>(info.frames, kMaxSamples) * info.channels : 0, file_size);
 
   constexpr sf_count_t kChunkFrames = 16384;
   std::vector<float> chunk(static_cast<std::size_t>(kChunkFrames * info.channels));
   for (;;) {
     const sf_count_t got = sf_readf_float(file.get(), chunk.data(), kChunkFrames);
     if (got <= 0) break;
+    check_length(path, clip.samples.size() + static_cast<std::size_t>(got * info.channels), clip);
     clip.samples.insert(clip.samples.end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(got * info.channels));
   }
   if (clip.samples.empty()) {
-    if (sf_error(file.get()) != SF_ERR_NO_ERROR) fail(path, std::string("cannot decode its samples (libsndfile: ") + sf_strerror(file.get()) + ")");
-    fail(path, "contains no audio samples");
+    if (sf_error(file.get()) != SF_ERR_NO_ERROR)
+      throw SndfileCannotDecode(file_message(
+          path.string(), std::string("cannot decode its samples (libsndfile: ") + sf_strerror(file.get()) + ")"));
+    throw SndfileCannotDecode(file_message(path.string(), "contains no audio samples"));
   }
   return clip;
 }
@@ -184,6 +284,7 @@ public:
     if (clip.channels == 0) {
       if (channels <= 0) fail(path, "audio stream has no channels");
       if (frame.sample_rate <= 0) fail(path, "audio stream has no sample rate");
+      check_format(path, frame.sample_rate, channels);
       clip.channels = channels;
       clip.sample_rate = frame.sample_rate;
     } else if (channels != clip.channels || frame.sample_rate != clip.sample_rate) {
@@ -194,7 +295,9 @@ public:
     if (!resampler_ || frame.format != input_format_) configure(path, frame);
 
     const std::size_t old_size = clip.samples.size();
-    clip.samples.resize(old_size + static_cast<std::size_t>(frame.nb_samples) * static_cast<std::size_t>(channels));
+    const std::size_t new_size = old_size + static_cast<std::size_t>(frame.nb_samples) * static_cast<std::size_t>(channels);
+    check_length(path, new_size, clip);
+    clip.samples.resize(new_size);
     auto* out = reinterpret_cast<std::uint8_t*>(clip.samples.data() + old_size);
     const int converted = swr_convert(resampler_.get(), &out, frame.nb_samples,
                                       const_cast<const std::uint8_t**>(frame.extended_data), frame.nb_samples);
@@ -219,7 +322,7 @@ private:
   int input_format_ = -1;
 };
 
-AudioClip decode_with_ffmpeg(const fs::path& path) {
+AudioClip decode_with_ffmpeg(const fs::path& path, const FileHead& head) {
   // "file:" so that a name with a colon ("take:2.mp3") is not taken for a protocol, and
   // only the file protocol, so that a playlist cannot make us open URLs.
   const std::string url = "file:" + path.string();
@@ -227,6 +330,9 @@ AudioClip decode_with_ffmpeg(const fs::path& path) {
   av_dict_set(&options.entries, "protocol_whitelist", "file", 0);
   AVFormatContext* raw_format = nullptr;
   int rc = avformat_open_input(&raw_format, url.c_str(), nullptr, &options.entries);
+  if (rc < 0 && is_iso_media(head.magic))
+    fail(path, "truncated or damaged MP4/M4A: its index (the 'moov' box, which most encoders write last) is missing "
+               "or unreadable (FFmpeg: " + av_error_text(rc) + ")");
   if (rc < 0) fail(path, "not an audio file, or its header is damaged (FFmpeg: " + av_error_text(rc) + ")");
   const FormatPtr format(raw_format);
   rc = avformat_find_stream_info(format.get(), nullptr);
@@ -261,9 +367,7 @@ AudioClip decode_with_ffmpeg(const fs::path& path) {
   clip.source = path.string();
   if (stream->duration > 0 && codec->sample_rate > 0 && codec->ch_layout.nb_channels > 0) {
     const std::int64_t expected = av_rescale_q(stream->duration, stream->time_base, AVRational{1, codec->sample_rate});
-    if (expected > 0 && expected < (std::int64_t{1} << 28)) {
-      clip.samples.reserve(static_cast<std::size_t>(expected * codec->ch_layout.nb_channels));
-    }
+    if (expected > 0 && expected < kMaxSamples) reserve_for(clip, expected * codec->ch_layout.nb_channels, head.size);
   }
 
   const PacketPtr packet(av_packet_alloc());
@@ -318,21 +422,32 @@ void quiet_libav_logging() {
   std::call_once(once, [] { av_log_set_level(AV_LOG_QUIET); });
 }
 
-AudioClip decode_audio(const fs::path& path) {
-  quiet_libav_logging();
-  const std::string magic = check_file_and_read_magic(path);
-  if (!is_sndfile_container(magic)) return decode_with_ffmpeg(path);
+namespace {
+
+AudioClip decode_any(const fs::path& path) {
+  const FileHead head = check_file_and_read_magic(path);
+  if (!is_sndfile_container(head.magic)) return decode_with_ffmpeg(path, head);
   try {
-    return decode_with_sndfile(path);
-  } catch (const InputError& sndfile_error) {
+    return decode_with_sndfile(path, head.size);
+  } catch (const SndfileCannotDecode& sndfile_error) {
     // A container libsndfile knows carrying a codec it does not (MP3 in WAV, Speex in
-    // Ogg): FFmpeg may still read it. If not, the libsndfile message says what is wrong.
+    // Ogg), or a stream it gives up on: FFmpeg may still read it. If not, the libsndfile
+    // message says what is wrong.
     try {
-      return decode_with_ffmpeg(path);
+      return decode_with_ffmpeg(path, head);
     } catch (const InputError&) {
-      throw sndfile_error;
+      throw InputError(sndfile_error.what());
     }
   }
+}
+
+}  // namespace
+
+AudioClip decode_audio(const fs::path& path) {
+  quiet_libav_logging();
+  AudioClip clip = decode_any(path);
+  check_samples(path, clip);
+  return clip;
 }
 
 }  // namespace voiceface

@@ -23,17 +23,41 @@
 //    the damaged ones are skipped, as the ffmpeg tool does.
 //  - A file with no samples at all (an empty data chunk, a stream that decodes to nothing)
 //    is an InputError: nothing downstream can render or analyse zero seconds.
+//  - An MP4/M4A whose index (the 'moov' box, which ffmpeg writes at the end unless told
+//    +faststart) was cut off cannot be decoded at all: an InputError that says so.
+//  - Every sample must be a finite number within ±kMaxSampleMagnitude (60 dB above full
+//    scale). A NaN, an infinity or a value like 1e30 in a float WAV is not sound but
+//    damage: the file is refused (InputError naming the first bad sample by number, time
+//    and channel) rather than rendered with a guess in its place. Replacing it with silence
+//    would hide the damage, and the AAC encoder and the features cannot take it as it is.
+//
+// Limits (InputError beyond them, checked before or while decoding, so that a lying header
+// or an endless stream costs neither time nor memory):
+//  - sample rate kMinSampleRate to kMaxSampleRate Hz: a header claiming 0 Hz, 1 Hz (a
+//    1-second file would become a 13-hour video) or 10 MHz is refused;
+//  - 1 to kMaxChannels channels (libsndfile's own limit);
+//  - at most kMaxSamples samples in all channels together: 4 GiB as float, 6.2 hours of
+//    48 kHz mono, 3.1 hours of 48 kHz stereo. The clip is held in memory whole.
+//  A header's claimed length never sizes an allocation beyond one float per byte of the
+//  file, so "10 hours" on a 1-second file reads the 1 second, quickly.
 //
 // Every failure is a voiceface::InputError whose message is "<path>: <problem>", e.g.
 // "take.wav: corrupt or truncated header (libsndfile: Error in WAV file. No 'data' chunk
 // marker.)". decode_audio may be called from several threads at once.
 // libav's own logging is turned off for the whole process on first use (av_log is global),
 // so that decoding never prints to stderr; the problems go into the exception instead.
+#include <cstdint>
 #include <filesystem>
 
 #include "audio/audio_clip.h"
 
 namespace voiceface {
+
+inline constexpr int kMinSampleRate = 4000;
+inline constexpr int kMaxSampleRate = 768000;
+inline constexpr int kMaxChannels = 1024;
+inline constexpr std::int64_t kMaxSamples = std::int64_t{1} << 30;
+inline constexpr float kMaxSampleMagnitude = 1000.0f;
 
 // Decodes the whole file. The clip's source is the path as given.
 AudioClip decode_audio(const std::filesystem::path& path);
