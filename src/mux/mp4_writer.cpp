@@ -159,6 +159,8 @@ struct Mp4Writer::State {
   SwrPtr resampler;
   FifoPtr fifo;
   FramePtr audio_frame;
+  int channels = 0;                        // encoded: the clip's, or 1 when it is mixed down
+  std::vector<float> mono;                 // the mixed-down chunk, when the clip is mixed down
   std::vector<std::vector<float>> planar;  // resampler output, one buffer per channel
   std::int64_t next_source_frame = 0;      // next clip frame to hand to the resampler
   bool resampler_drained = false;
@@ -196,7 +198,6 @@ struct Mp4Writer::State {
   // Tops the FIFO up to `wanted` samples (at the AAC rate) from the clip, converting to
   // planar float and resampling when the rates differ.
   void fill_fifo(int wanted) {
-    const int channels = audio->channels;
     while (av_audio_fifo_size(fifo.get()) < wanted && !resampler_drained) {
       const std::int64_t left = audio->frames() - next_source_frame;
       const int in_count = static_cast<int>(std::min<std::int64_t>(left, kResampleChunk));
@@ -207,7 +208,18 @@ struct Mp4Writer::State {
         planar[ch].resize(static_cast<std::size_t>(std::max(capacity, 1)));
         out[ch] = reinterpret_cast<std::uint8_t*>(planar[ch].data());
       }
-      const auto* in = reinterpret_cast<const std::uint8_t*>(audio->samples.data() + next_source_frame * channels);
+      const float* source = audio->samples.data() + next_source_frame * audio->channels;
+      if (channels != audio->channels) {  // mixed down: the mean of the channels, as the analysis hears it
+        mono.resize(static_cast<std::size_t>(std::max(in_count, 1)));
+        const float scale = 1.0f / static_cast<float>(audio->channels);
+        for (int i = 0; i < in_count; ++i) {
+          float sum = 0.0f;
+          for (int ch = 0; ch < audio->channels; ++ch) sum += source[static_cast<std::ptrdiff_t>(i) * audio->channels + ch];
+          mono[static_cast<std::size_t>(i)] = sum * scale;
+        }
+        source = mono.data();
+      }
+      const auto* in = reinterpret_cast<const std::uint8_t*>(source);
       // in_count == 0 flushes the samples the resampler's filter still holds.
       const int got = swr_convert(resampler.get(), out.data(), std::max(capacity, 1), in_count > 0 ? &in : nullptr, in_count);
       if (got < 0) throw std::runtime_error(message("audio resampler failed: " + av_error_text(got)));
@@ -301,16 +313,17 @@ struct Mp4Writer::State {
     c->sample_fmt = AV_SAMPLE_FMT_FLTP;  // the native encoder's only format
     c->sample_rate = rate;
     c->time_base = AVRational{1, rate};
-    av_channel_layout_default(&c->ch_layout, audio->channels);
+    channels = aac_channels_for(audio->channels);
+    av_channel_layout_default(&c->ch_layout, channels);
     // Transparent for speech; AAC caps a channel at 6144 bits per 1024-sample frame, which
     // binds at low rates (48 kbit/s at 8 kHz).
-    const std::int64_t wanted = audio->channels == 1 ? 96000 : 64000LL * audio->channels;
-    const std::int64_t ceiling = 6144LL * rate / 1024 * audio->channels;
+    const std::int64_t wanted = channels == 1 ? 96000 : 64000LL * channels;
+    const std::int64_t ceiling = 6144LL * rate / 1024 * channels;
     c->bit_rate = std::min(wanted, ceiling);
     if (format->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
     int ret = avcodec_open2(c, codec, nullptr);
     if (ret < 0)
-      throw InputError(file_message(audio->source, "AAC cannot encode " + std::to_string(audio->channels) +
+      throw InputError(file_message(audio->source, "AAC cannot encode " + std::to_string(channels) +
                                                        " channels at " + std::to_string(rate) +
                                                        " Hz: " + av_error_text(ret)));
 
@@ -323,7 +336,7 @@ struct Mp4Writer::State {
     // Interleaved float at the clip's rate -> planar float at the AAC rate. Used even when
     // the rates match, as the (cheap) interleaved-to-planar step.
     AVChannelLayout in_layout{};
-    av_channel_layout_default(&in_layout, audio->channels);
+    av_channel_layout_default(&in_layout, channels);
     SwrContext* swr = nullptr;
     ret = swr_alloc_set_opts2(&swr, &c->ch_layout, AV_SAMPLE_FMT_FLTP, rate, &in_layout, AV_SAMPLE_FMT_FLT,
                               audio->sample_rate, 0, nullptr);
@@ -331,9 +344,9 @@ struct Mp4Writer::State {
     resampler.reset(swr);
     if (ret < 0 || (ret = swr_init(resampler.get())) < 0)
       throw std::runtime_error(message("cannot set up the audio resampler: " + av_error_text(ret)));
-    planar.resize(static_cast<std::size_t>(audio->channels));
+    planar.resize(static_cast<std::size_t>(channels));
 
-    fifo.reset(av_audio_fifo_alloc(AV_SAMPLE_FMT_FLTP, audio->channels, 4 * c->frame_size));
+    fifo.reset(av_audio_fifo_alloc(AV_SAMPLE_FMT_FLTP, channels, 4 * c->frame_size));
     if (!fifo) throw std::bad_alloc();
 
     audio_frame.reset(av_frame_alloc());
@@ -346,6 +359,18 @@ struct Mp4Writer::State {
     if (ret < 0) throw std::runtime_error(message("out of memory for audio frames: " + av_error_text(ret)));
   }
 };
+
+int Mp4Writer::aac_channels_for(int source_channels) {
+  if (source_channels <= 0)
+    throw UsageError("audio channel count must be positive, not " + std::to_string(source_channels));
+  const AVCodec* codec = find_encoder("aac");
+  // The encoder lists the layouts it can carry (it takes the default layout of each of
+  // their channel counts, which is what open_audio asks for).
+  if (!codec->ch_layouts) return source_channels <= 8 ? source_channels : 1;
+  for (const AVChannelLayout* l = codec->ch_layouts; l->nb_channels != 0; ++l)
+    if (l->nb_channels == source_channels) return source_channels;
+  return 1;
+}
 
 int Mp4Writer::aac_rate_for(int source_rate) {
   if (source_rate <= 0) throw UsageError("audio sample rate must be positive, not " + std::to_string(source_rate));

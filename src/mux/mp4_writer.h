@@ -32,8 +32,10 @@ public:
   // Opens `path` (exactly that path: the caller handles temp-file + rename) for H.264
   // (libx264, yuv420p) + AAC with faststart. Throws UsageError for odd/zero sizes and
   // unusable settings, OutputError (naming the path) when it cannot write, InputError
-  // (naming audio.source) for audio AAC cannot carry (e.g. 7 channels). `audio` is read
-  // as the frames go by, not copied: it must outlive the writer.
+  // (naming audio.source) for audio the AAC encoder refuses. A clip with a channel count
+  // AAC has no layout for (aac_channels_for) is encoded as mono, the mean of its channels,
+  // the signal the model hears. `audio` is read as the frames go by, not copied: it must
+  // outlive the writer.
   Mp4Writer(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio);
   // Frees everything. Without finish() the file is incomplete (no index): the caller's
   // AtomicOutput removes it.
@@ -62,6 +64,10 @@ public:
   // supports it; otherwise the smallest supported rate above it (no bandwidth is lost),
   // and 48000 or 44100 (whichever divides it) for rates above 48000.
   static int aac_rate_for(int source_rate);
+  // The AAC stream's channel count for a clip of `source_channels`: itself when the
+  // encoder has a layout of that many channels (1 to 8 with FFmpeg's native encoder),
+  // otherwise 1 (the clip mixed down to mono).
+  static int aac_channels_for(int source_channels);
 
 private:
   struct State;
