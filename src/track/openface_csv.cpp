@@ -169,6 +169,12 @@ public:
     const auto status = fs::status(path, ec);
     if (!fs::exists(status)) throw InputError(file_message(name_, "no such file"));
     if (fs::is_directory(status)) throw InputError(file_message(name_, "is a directory, not a CSV file"));
+    if (fs::is_regular_file(status)) {
+      const auto size = fs::file_size(path, ec);
+      if (!ec && size > kMaxCsvBytes)
+        throw InputError(file_message(name_, "is " + std::to_string(size) + " bytes; an AU track is at most " +
+                                                 std::to_string(kMaxCsvBytes >> 30) + " GiB (docs/track-format.md)"));
+    }
     file_.reset(std::fopen(path.c_str(), "rb"));
     if (!file_) throw InputError(file_message(name_, std::string("cannot open: ") + std::strerror(errno)));
   }
@@ -176,7 +182,13 @@ public:
   std::optional<std::string_view> next() {
     while (true) {
       const auto nl = buffer_.find('\n', pos_);
-      if (nl != std::string::npos) return take(nl, nl + 1);
+      if (nl != std::string::npos) {
+        if (nl - pos_ > kMaxCsvLineBytes) too_long();
+        return take(nl, nl + 1);
+      }
+      // Without this a file with no line end (a binary, a sparse file of zeros) would be
+      // read into memory whole, looking for one.
+      if (buffer_.size() - pos_ > kMaxCsvLineBytes) too_long();
       if (eof_) {
         if (pos_ == buffer_.size()) return std::nullopt;
         return take(buffer_.size(), buffer_.size());  // a last line without "\n"
@@ -198,6 +210,12 @@ public:
 
 private:
   static constexpr std::size_t kBlock = 1 << 20;
+  [[noreturn]] void too_long() const {
+    throw InputError(file_message(name_, "line " + std::to_string(line_number_ + 1) + ": longer than " +
+                                             std::to_string(kMaxCsvLineBytes) +
+                                             " bytes (a row of OpenFace's full output is about 8 KB): not an "
+                                             "AU track, or damaged"));
+  }
   std::string_view take(std::size_t line_end, std::size_t next_pos) {
     std::string_view line(buffer_.data() + pos_, line_end - pos_);
     pos_ = next_pos;
@@ -245,7 +263,7 @@ AuTrack read_openface_csv(const fs::path& path) {
   for (std::size_t i = 0; i < columns; ++i) {
     if (column_names[i].empty()) continue;
     if (!column_of.emplace(column_names[i], i).second)
-      throw fail("column '" + column_names[i] + "' appears twice in the header");
+      throw fail("column " + quoted_excerpt(column_names[i]) + " appears twice in the header");
   }
   const auto find_column = [&](std::string_view col) -> std::optional<std::size_t> {
     const auto it = column_of.find(col);
@@ -282,7 +300,8 @@ AuTrack read_openface_csv(const fs::path& path) {
   const auto number = [&](std::size_t col) {
     const auto v = parse_finite(fields[col]);
     if (!v)
-      throw fail("column '" + column_names[col] + "': '" + std::string(fields[col]) + "' is not a finite number");
+      throw fail("column " + quoted_excerpt(column_names[col]) + ": " + quoted_excerpt(fields[col]) +
+                 " is not a finite number");
     return *v;
   };
   int blank_line = 0;  // a blank line seen; harmless at the end, damage with data after it
@@ -296,13 +315,16 @@ AuTrack read_openface_csv(const fs::path& path) {
       line_number = blank_line;
       throw fail("empty line inside the data");
     }
+    if (static_cast<std::int64_t>(timestamps.size()) == kMaxTrackFrames)
+      throw fail("more than " + std::to_string(kMaxTrackFrames) +
+                 " frames (37 hours at 30 fps); an AU track is at most that long (docs/track-format.md)");
     const std::size_t count = split_wanted(*line, wanted, fields);
     if (count != columns)
       throw fail(std::to_string(count) + " fields, but the header has " + std::to_string(columns));
 
     const double t = number(*timestamp_col);
     if (!timestamps.empty() && !(t > timestamps.back()))
-      throw fail("timestamp " + std::string(fields[*timestamp_col]) +
+      throw fail("timestamp " + excerpt(fields[*timestamp_col]) +
                  " does not increase (one face per file, frames in order)");
     timestamps.push_back(t);
     timestamp_decimals = std::min(timestamp_decimals, decimals_of(fields[*timestamp_col]));
@@ -310,7 +332,7 @@ AuTrack read_openface_csv(const fs::path& path) {
     bool ok = true;
     if (success_col) {
       const double s = number(*success_col);
-      if (s != 0 && s != 1) throw fail("success must be 0 or 1, not " + std::string(fields[*success_col]));
+      if (s != 0 && s != 1) throw fail("success must be 0 or 1, not " + excerpt(fields[*success_col]));
       ok = s == 1;
     }
     valid.push_back(ok ? 1 : 0);
@@ -388,7 +410,8 @@ void write_openface_csv(const AuTrack& track, const fs::path& path, Overwrite ov
   if (!file) throw OutputError(file_message(path.string(), std::string("cannot create: ") + std::strerror(errno)));
   write_openface_csv(track, file);
   file.close();
-  if (!file) throw OutputError(file_message(path.string(), "writing failed (disk full?)"));
+  // errno still holds why the last write or the close failed (ENOSPC on a full disk).
+  if (!file) throw OutputError(file_message(path.string(), std::string("cannot write: ") + std::strerror(errno)));
   output.commit();
 }
 

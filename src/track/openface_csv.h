@@ -2,6 +2,8 @@
 // OpenFace 2.x FeatureExtraction CSVs: the AU track format voiceface reads (labels, user
 // tracks) and writes (predictions), so that a voiceface track can stand wherever an
 // OpenFace file stands.
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <iosfwd>
 
@@ -24,6 +26,13 @@ namespace voiceface {
 // success, confidence, AUxx_r) that is not a finite number, a `success` other than 0/1,
 // or timestamps that do not increase. The other ~680 columns of a full-output file are
 // counted but not parsed. The file is read in blocks, not held in memory.
+// Limits, so that time and memory stay bounded whatever the file (InputError beyond them,
+// found before reading or at the line that crosses them; docs/track-format.md):
+// at most kMaxCsvBytes in the file, kMaxCsvLineBytes in a line, kMaxTrackFrames rows.
+// Values quoted in messages are cut to 40 characters.
+inline constexpr std::uintmax_t kMaxCsvBytes = std::uintmax_t{4} << 30;  // 4 GiB
+inline constexpr std::size_t kMaxCsvLineBytes = 64 * 1024;              // full output: ~8 KB
+inline constexpr std::int64_t kMaxTrackFrames = 4'000'000;              // 37 hours at 30 fps
 AuTrack read_openface_csv(const std::filesystem::path& path);
 
 // Writes the track in OpenFace's AU-output layout:
