@@ -49,6 +49,12 @@ int FeatureConfig::window_frames() const {
 void FeatureConfig::validate() const {
   if (frame_samples <= 0 || hop_samples <= 0 || coefficients <= 0)
     throw UsageError("feature frame, hop and coefficient counts must be positive");
+  // Upper bounds, so that a model file cannot ask for a network of astronomical size: the
+  // networks' input layers grow with the coefficient count.
+  if (frame_samples > kMaxFrameSamples || hop_samples > frame_samples)
+    throw UsageError("feature frames of " + std::to_string(frame_samples) + " samples every " +
+                     std::to_string(hop_samples) + " are not supported (at most " + std::to_string(kMaxFrameSamples) +
+                     " samples, hop at most a frame)");
   if (coefficients > frame_samples)
     throw UsageError("cannot take " + std::to_string(coefficients) + " autocorrelation lags of a " +
                      std::to_string(frame_samples) + "-sample frame");

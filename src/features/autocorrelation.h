@@ -41,8 +41,10 @@ struct FeatureConfig {
   // 1040 ms (twice as many frames; they span 1032 ms). Throws UsageError otherwise.
   int window_frames() const;
   // Throws UsageError unless the configuration is one the features support (positive
-  // sizes, coefficients <= frame_samples, window 520 or 1040 ms).
+  // sizes, frame_samples <= kMaxFrameSamples, hop <= frame, coefficients <= frame_samples,
+  // window 520 or 1040 ms).
   void validate() const;
+  static constexpr int kMaxFrameSamples = 4096;  // 256 ms at 16 kHz
 
   friend bool operator==(const FeatureConfig& a, const FeatureConfig& b) {
     return a.frame_samples == b.frame_samples && a.hop_samples == b.hop_samples &&

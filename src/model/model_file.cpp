@@ -174,6 +174,10 @@ Model parse_model(const std::string& bytes, const std::string& name) {
                    std::to_string(kFormatVersion) + ")");
   const auto header_size = get_le<std::uint64_t>(p + 4);
   const auto payload_size = get_le<std::uint64_t>(p + 12);
+  // The default model's header is 44 KB; parsing JSON costs several times its size.
+  if (header_size > kMaxHeaderBytes && header_size <= bytes.size())
+    fail(name, "header of " + std::to_string(header_size) + " bytes (at most " + std::to_string(kMaxHeaderBytes) +
+                   "): not a voiceface model, or damaged");
   // Compare without overflow: each size is checked against what is left.
   const std::uint64_t available = bytes.size() - kPreambleBytes;
   if (header_size > available || payload_size > available - header_size ||
@@ -244,6 +248,11 @@ Model parse_model(const std::string& bytes, const std::string& name) {
 Model load_model(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) fail(path.string(), "is a directory, not a model file");
+  // The file is read into memory whole, so its size is checked first.
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxModelBytes)
+    fail(path.string(), "is " + std::to_string(size) + " bytes; a voiceface model is at most " +
+                            std::to_string(kMaxModelBytes >> 20) + " MiB (the built-in one is 3 MB)");
   std::ifstream file(path, std::ios::binary);
   if (!file) fail(path.string(), std::string("cannot open the model file: ") + std::strerror(errno));
   std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());

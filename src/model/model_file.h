@@ -29,6 +29,11 @@
 namespace voiceface::model {
 
 constexpr std::uint32_t kFormatVersion = 1;
+// Bounds on what load_model reads (InputError beyond them, before anything is allocated
+// for it): the whole file, and its JSON header. The built-in model is 2.7 MB with a
+// 44 KB header; the networks' sizes are bounded by validate(ModelSpec).
+constexpr std::uintmax_t kMaxModelBytes = std::uintmax_t{256} << 20;
+constexpr std::uint64_t kMaxHeaderBytes = std::uint64_t{16} << 20;
 
 // Per AU, on the 0-5 scale: the network predicts (value - mean) / stddev.
 struct TargetNormalization {

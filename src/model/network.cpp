@@ -261,6 +261,9 @@ Architecture parse_architecture(const std::string& name) {
 void validate(const ModelSpec& spec) {
   spec.features.validate();
   if (spec.aus.empty()) throw UsageError("a model needs at least one AU to predict");
+  if (spec.aus.size() > kMaxAus)
+    throw UsageError(std::to_string(spec.aus.size()) + " AUs are more than a model predicts (at most " +
+                     std::to_string(kMaxAus) + "; OpenFace measures 17)");
   for (const auto& au : spec.aus)
     if (au.empty()) throw UsageError("an AU name is empty");
   if (spec.arch != Architecture::lstm && spec.features.coefficients != 32)

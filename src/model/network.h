@@ -89,8 +89,10 @@ constexpr std::int64_t kSequenceMarginFrames = 32;
 // list or an unsupported feature configuration.
 std::shared_ptr<AuNetworkImpl> make_network(const ModelSpec& spec);
 
-// Throws UsageError unless the spec can be built: AUs named, features supported, and
-// K = 32 coefficients for the convolutional architectures (their strides take 32 to 1).
+// Throws UsageError unless the spec can be built: 1 to kMaxAus AUs, named, features
+// supported, and K = 32 coefficients for the convolutional architectures (their strides
+// take 32 to 1).
+constexpr std::size_t kMaxAus = 64;
 void validate(const ModelSpec& spec);
 
 }  // namespace voiceface::model
