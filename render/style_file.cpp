@@ -66,7 +66,7 @@ FaceStyle parse_style(const std::string& json_text, const std::string& source) {
   if (!doc.is_object()) read.fail("a style file is a JSON object, e.g. {\"base\": \"anime\"}");
   for (const auto& [key, value] : doc.items())
     if (std::find(kTopLevel.begin(), kTopLevel.end(), key) == kTopLevel.end())
-      read.fail("unknown key '" + key + "' (known: " + known(kTopLevel) + ")");
+      read.fail("unknown key " + quoted_excerpt(key) + " (known: " + known(kTopLevel) + ")");
 
   FaceStyle style = doc.contains("base") ? read.parse(doc["base"], "base", builtin_style) : builtin_style("friendly");
 
@@ -77,7 +77,7 @@ FaceStyle parse_style(const std::string& json_text, const std::string& source) {
       if (field == fields.end()) {
         std::vector<std::string> names;
         for (const auto& f : fields) names.emplace_back(f.name);
-        read.fail("unknown key 'colours." + key + "' (known: " + known(names) + ")");
+        read.fail("unknown key " + quoted_excerpt("colours." + key) + " (known: " + known(names) + ")");
       }
       style.*(field->member) = read.parse(value, "colours." + key, parse_colour);
     }
@@ -89,7 +89,7 @@ FaceStyle parse_style(const std::string& json_text, const std::string& source) {
       if (field == fields.end()) {
         std::vector<std::string> names;
         for (const auto& f : fields) names.emplace_back(f.name);
-        read.fail("unknown key 'proportions." + key + "' (known: " + known(names) + ")");
+        read.fail("unknown key " + quoted_excerpt("proportions." + key) + " (known: " + known(names) + ")");
       }
       if (!value.is_number()) read.fail("'proportions." + key + "' must be a number");
       const double v = value.get<double>();
@@ -109,6 +109,12 @@ FaceStyle parse_style(const std::string& json_text, const std::string& source) {
 }
 
 FaceStyle load_style_file(const std::filesystem::path& path) {
+  // Read whole, so its size is checked first; a style file is a few hundred bytes.
+  std::error_code size_error;
+  const auto size = std::filesystem::file_size(path, size_error);
+  if (!size_error && size > kMaxStyleFileBytes)
+    throw InputError(file_message(path.string(), "is " + std::to_string(size) + " bytes; a style file is at most " +
+                                                     std::to_string(kMaxStyleFileBytes >> 10) + " KiB"));
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     std::error_code ec;

@@ -9,6 +9,7 @@
 //     "proportions": {"eye_width": 0.12, "mouth_width": 0.12},
 //     "hair": "short", "fringe": "curtain", "ears": true
 //   }
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -16,9 +17,10 @@
 
 namespace voiceface::render {
 
-// Throws InputError "path: problem" for a missing or unreadable file, invalid JSON, an
-// unknown key, a value of the wrong type, a bad colour, a proportion out of its range or
-// an unknown base style, hair or fringe.
+// Throws InputError "path: problem" for a missing or unreadable file, one larger than
+// kMaxStyleFileBytes, invalid JSON, an unknown key, a value of the wrong type, a bad
+// colour, a proportion out of its range or an unknown base style, hair or fringe.
+inline constexpr std::uintmax_t kMaxStyleFileBytes = 1 << 20;
 FaceStyle load_style_file(const std::filesystem::path& path);
 
 // The same from text; `source` names it in messages.
