@@ -1,6 +1,9 @@
 #include "pipeline/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -43,15 +46,24 @@ cv::Mat read_image_bgr(const fs::path& path) {
 void write_image(const cv::Mat& bgr, const fs::path& path, Overwrite overwrite) {
   CV_Assert(bgr.type() == CV_8UC3);
   AtomicOutput output(path, overwrite);
-  auto out = OIIO::ImageOutput::create(output.temp_path().string());
+  // The image is encoded into memory and written by AtomicOutput, which checks every
+  // write: OpenImageIO's PNG writer ignores write errors, and on a full disk it left
+  // empty frames behind and reported success.
+  std::vector<unsigned char> encoded;
+  OIIO::Filesystem::IOVecOutput memory(encoded);
+  auto out = OIIO::ImageOutput::create(output.temp_path().string(), &memory);
   if (!out) throw OutputError(file_message(path.string(), "no image writer for this extension: " + OIIO::geterror()));
+  if (!out->supports("ioproxy"))
+    throw OutputError(file_message(path.string(), std::string("the ") + out->format_name() +
+                                                      " writer cannot encode into memory; write PNG instead"));
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  const OIIO::ImageSpec spec(rgb.cols, rgb.rows, 3, OIIO::TypeDesc::UINT8);
+  OIIO::ImageSpec spec(rgb.cols, rgb.rows, 3, OIIO::TypeDesc::UINT8);
   if (!out->open(output.temp_path().string(), spec) ||
       !out->write_image(OIIO::TypeDesc::UINT8, rgb.data, 3, static_cast<OIIO::stride_t>(rgb.step)) ||
       !out->close())
     throw OutputError(file_message(path.string(), "cannot write image: " + out->geterror()));
+  output.write_temp(encoded.data(), encoded.size());
   output.commit();
 }
 

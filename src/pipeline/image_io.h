@@ -15,7 +15,8 @@ namespace voiceface {
 cv::Mat read_image_bgr(const std::filesystem::path& path);
 
 // Writes an 8-bit BGR image; the format follows the extension (.png, .jpg, .tif, ...).
-// Written to a temporary file and renamed, so a failed write leaves nothing behind.
+// Encoded in memory, then written to a temporary file with every write checked and
+// renamed, so a failed write (a full disk) is an OutputError and leaves nothing behind.
 void write_image(const cv::Mat& bgr, const std::filesystem::path& path, Overwrite overwrite);
 
 }  // namespace voiceface

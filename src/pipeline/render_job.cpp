@@ -1,9 +1,8 @@
 #include "pipeline/render_job.h"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <exception>
+#include <random>
 #include <system_error>
 
 #include "common/error.h"
@@ -29,12 +28,17 @@ public:
     }
     const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
     ensure_writable_directory(parent, false);
-    temp_ = parent / ("." + target_.filename().string() + ".part-" + std::to_string(::getpid()));
-    fs::remove_all(temp_, ec);
-    fs::create_directory(temp_, ec);
-    if (ec)
-      throw OutputError(file_message(target_.string(), "cannot create its temporary directory " + temp_.string() +
-                                                           ": " + ec.message()));
+    // A name nobody uses: whatever is already beside the target, even a leftover of an
+    // interrupted run, is not ours to delete. (Not mkdtemp: its 0700 would become the
+    // finished directory's mode; mkdir applies the umask as any new directory gets.)
+    std::random_device rd;
+    for (int attempt = 0; temp_.empty(); ++attempt) {
+      const fs::path candidate = parent / ("." + target_.filename().string() + ".part-" + std::to_string(rd() % 1000000u));
+      if (fs::create_directory(candidate, ec)) temp_ = candidate;
+      if (temp_.empty() && (ec || attempt == 100))
+        throw OutputError(file_message(target_.string(), "cannot create its temporary directory beside it: " +
+                                                             (ec ? ec.message() : std::string("every name is taken"))));
+    }
   }
   ~PngDirectory() {
     if (!committed_) {
@@ -59,14 +63,13 @@ public:
     if (fs::exists(target_, ec)) {
       // Existing directory (empty, or overwrite allowed): move the frames in one by one,
       // replacing same-named frames and leaving the user's other files alone.
-      for (const auto& entry : fs::directory_iterator(temp_)) {
-        fs::rename(entry.path(), target_ / entry.path().filename(), ec);
-        if (ec) throw OutputError(file_message(target_.string(), "cannot move frames into place: " + ec.message()));
-      }
+      // Without --overwrite the directory was empty when the work started; a frame that
+      // appeared in it since is not replaced.
+      for (const auto& entry : fs::directory_iterator(temp_))
+        move_into_place(entry.path(), target_ / entry.path().filename(), overwrite_);
       fs::remove(temp_, ec);
     } else {
-      fs::rename(temp_, target_, ec);
-      if (ec) throw OutputError(file_message(target_.string(), "cannot move frames into place: " + ec.message()));
+      move_into_place(temp_, target_, Overwrite::refuse);
     }
     committed_ = true;
   }
