@@ -1,6 +1,8 @@
 #include "cli/commands.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 
@@ -96,6 +98,51 @@ std::string model_label(const std::string& path) {
   return path.empty() ? std::string("voiceface") : fs::path(path).stem().string();
 }
 
+// ---------------------------------------------------------------- output safety
+
+// The file a path names, for comparing outputs with each other and with inputs:
+// absolute, "..", "." and symbolic links in its existing part resolved.
+fs::path resolved(const fs::path& path) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  return ec ? fs::absolute(path).lexically_normal() : p;
+}
+
+// Refuses, before any work, outputs that would destroy this run's own inputs or each
+// other: an output that is an input would be replaced by what was made from it (with
+// --overwrite), two outputs with one name would leave only the last. Empty entries are
+// options not given.
+void check_output_names(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {
+  std::vector<std::pair<fs::path, std::string>> seen;
+  for (const auto& output : outputs) {
+    if (output.empty()) continue;
+    const fs::path target = resolved(output);
+    for (const auto& [other, name] : seen)
+      if (other == target) throw UsageError(output + " is given as two outputs (" + name + " and " + output + ")");
+    seen.emplace_back(target, output);
+    std::error_code ec;
+    for (const auto& input : inputs)
+      if (!input.empty() && fs::equivalent(input, output, ec))
+        throw OutputError(file_message(output, "is also an input of this command (" + input +
+                                                   "); write the output elsewhere"));
+  }
+}
+
+// The files a look reads (a style file, a background image).
+std::vector<std::string> look_inputs(const LookArgs& look) {
+  std::vector<std::string> files;
+  if (fs::path(look.style).extension() == ".json") files.push_back(look.style);
+  if (!look.background.empty() && look.background[0] != '#') files.push_back(look.background);
+  return files;
+}
+
+std::vector<std::string> output_files(const OutputArgs& out) { return {out.video, out.contact_sheet}; }
+
+std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
 // ---------------------------------------------------------------- render
 
 struct RenderArgs {
@@ -109,6 +156,7 @@ std::string run_render(const RenderArgs& args, const GlobalArgs& global, Reporte
   const FrameRate rate = FrameRate::parse(args.look.fps);
   const FaceLook look = make_look(args.look);
   const OutputOptions outputs = make_outputs(args.out, global.threads);
+  check_output_names(output_files(args.out), joined({args.audio, args.track}, look_inputs(args.look)));
   check_outputs(outputs);
 
   const AudioClip audio = decode_audio(args.audio);
@@ -134,6 +182,9 @@ std::string run_compare(const CompareArgs& args, const GlobalArgs& global, Repor
   const FrameRate rate = FrameRate::parse(args.look.fps);
   const FaceLook look = make_look(args.look);
   const OutputOptions outputs = make_outputs(args.out, global.threads);
+  std::vector<std::string> inputs = joined({args.audio}, look_inputs(args.look));
+  for (const auto& spec : joined(args.tracks, args.models)) inputs.push_back(split_labelled_path(spec).second.string());
+  check_output_names(output_files(args.out), inputs);
   check_outputs(outputs);
 
   // Every source is opened before any work, so a bad model file fails at once.
@@ -167,13 +218,21 @@ struct PredictArgs {
 std::string run_predict(const PredictArgs& args, const GlobalArgs& global, Reporter& reporter) {
   const FrameRate rate = FrameRate::parse(args.fps);
   const Overwrite overwrite = args.overwrite ? Overwrite::allow : Overwrite::refuse;
-  if (args.output != "-") AtomicOutput probe(args.output, overwrite);  // fail before the work
+  if (args.output != "-") {
+    check_output_names({args.output}, {args.audio, args.model});
+    AtomicOutput probe(args.output, overwrite);  // fail before the work
+  }
   const auto model = load_model_or_default(args.model);
   const AudioClip audio = decode_audio(args.audio);
   const ModelTrackSource source(model_label(args.model), model, global.threads);
   const AuTrack track = source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), reporter.progress());
   if (args.output == "-") {
     write_openface_csv(track, std::cout);
+    // A closed pipe or a full disk behind stdout must not pass for success: cout writes
+    // through stdio, whose buffer and error flag tell.
+    std::cout.flush();
+    if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout))
+      throw OutputError(file_message("stdout", std::string("cannot write the track: ") + std::strerror(errno)));
     return "";
   }
   write_openface_csv(track, args.output, overwrite);
@@ -197,26 +256,44 @@ std::string run_make(const MakeArgs& args, const GlobalArgs& global, Reporter& r
     throw UsageError("several inputs need --out-dir DIR (one MP4 per input, named after it)");
   if (batch && (!args.out.png_dir.empty() || !args.out.contact_sheet.empty() || !args.save_track.empty()))
     throw UsageError("--png-dir, --contact-sheet and --save-track take one input; drop --out-dir");
+
+  // Every input's output is known before the first is made: one name for two inputs
+  // (a.wav and b/a.mp3 in a batch), an output that is an input, or an output that exists
+  // fails now, not after half the batch. A batch output is DIR/ + the input's file name
+  // with .mp4 for its extension, whatever directories or ".." the input's path holds.
+  std::vector<std::string> videos;
+  for (const auto& input : args.inputs)
+    videos.push_back(batch ? (fs::path(args.out_dir) / fs::path(input).stem()).string() + ".mp4" : args.out.video);
+  for (std::size_t i = 0; i < videos.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (resolved(videos[i]) == resolved(videos[j]))
+        throw UsageError(args.inputs[j] + " and " + args.inputs[i] + " would both be written to " + videos[i] +
+                         "; rename one, or make them in two runs");
+  check_output_names(joined(videos, {args.out.contact_sheet, args.save_track}),
+                     joined(joined(args.inputs, {args.model}), look_inputs(args.look)));
+
   const cv::Size size = parse_size(args.look.size);
   const FrameRate rate = FrameRate::parse(args.look.fps);
   const FaceLook look = make_look(args.look);
   const auto model = load_model_or_default(args.model);
   const ModelTrackSource source(model_label(args.model), model, global.threads);
   if (batch) ensure_writable_directory(args.out_dir, true);
-
-  const Overwrite overwrite = args.out.overwrite ? Overwrite::allow : Overwrite::refuse;
-  for (std::size_t i = 0; i < args.inputs.size(); ++i) {
+  std::vector<OutputOptions> outputs;
+  for (const auto& video : videos) {
     OutputArgs out_args = args.out;
-    if (batch) out_args.video = (fs::path(args.out_dir) / fs::path(args.inputs[i]).stem()).string() + ".mp4";
-    const OutputOptions outputs = make_outputs(out_args, global.threads);
-    check_outputs(outputs);
-    if (!args.save_track.empty()) AtomicOutput probe(args.save_track, overwrite);
-    if (batch) reporter.note("[" + std::to_string(i + 1) + "/" + std::to_string(args.inputs.size()) + "] " + args.inputs[i]);
+    out_args.video = video;
+    outputs.push_back(make_outputs(out_args, global.threads));
+    check_outputs(outputs.back());
+  }
+  const Overwrite overwrite = args.out.overwrite ? Overwrite::allow : Overwrite::refuse;
+  if (!args.save_track.empty()) AtomicOutput probe(args.save_track, overwrite);
 
+  for (std::size_t i = 0; i < args.inputs.size(); ++i) {
+    if (batch) reporter.note("[" + std::to_string(i + 1) + "/" + std::to_string(args.inputs.size()) + "] " + args.inputs[i]);
     const AudioClip audio = decode_audio(args.inputs[i]);
     const AuTrack track = source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), reporter.progress());
     if (!args.save_track.empty()) write_openface_csv(track, args.save_track, overwrite);
-    render_face_video(audio, track, size, look, outputs, reporter.progress());
+    render_face_video(audio, track, size, look, outputs[i], reporter.progress());
   }
   return batch ? args.out_dir : args.out.video;
 }
