@@ -13,17 +13,20 @@ target_compile_definitions(voiceface_test_support PRIVATE
   VOICEFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VOICEFACE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-# voiceface_test(NAME sources... LIBS libs...): one GoogleTest program, its cases
-# registered with CTest one by one. Label "slow" keeps a case out of the default run.
+# voiceface_test(NAME sources... LIBS libs... [TEST_PREFIX p] [PROPERTIES prop value ...]):
+# one GoogleTest program, its cases registered with CTest one by one (their names
+# prefixed with p), each with the given test properties too (e.g. FIXTURES_REQUIRED).
+# Label "slow" keeps a case out of the default run.
 function(voiceface_test name)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TEST_PREFIX" "LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE voiceface_test_support GTest::gtest_main ${ARG_LIBS})
   voiceface_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${ARG_TEST_PREFIX}"
+                       PROPERTIES TIMEOUT 600 ${ARG_PROPERTIES})
 endfunction()
 
-foreach(area common audio track render mux features model train pipeline cli)
+foreach(area common audio track render mux features model train pipeline cli hostile)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -78,14 +78,12 @@ void write_text(const fs::path& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
-namespace {
-std::string slurp(const fs::path& p) {
+std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
-}  // namespace
 
 RunResult run_program(const std::string& program, const std::vector<std::string>& args) {
   ScratchDir io;
@@ -107,8 +105,8 @@ RunResult run_program(const std::string& program, const std::vector<std::string>
   waitpid(pid, &status, 0);
   RunResult result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  result.out = slurp(out_file);
-  result.err = slurp(err_file);
+  result.out = read_file(out_file);
+  result.err = read_file(err_file);
   return result;
 }
 
