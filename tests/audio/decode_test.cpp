@@ -25,10 +25,10 @@ namespace {
 namespace fs = std::filesystem;
 using testing::ScratchDir;
 
-std::vector<std::string> wav_files_under(const fs::path& dir) {
+std::vector<std::string> files_under(const fs::path& dir, const std::string& extension = ".wav") {
   std::vector<std::string> files;
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    if (entry.is_regular_file() && entry.path().extension() == ".wav") files.push_back(entry.path().string());
+    if (entry.is_regular_file() && entry.path().extension() == extension) files.push_back(entry.path().string());
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -55,8 +55,27 @@ std::size_t wav_data_offset(const std::string& bytes) {
 }
 
 // Real speech, 48 kHz 16-bit: the first RAVDESS take, the source of every fixture below.
+// The fixture keeps it as FLAC; the cases below cut and patch WAV bytes, so sox writes it
+// back as 16-bit WAV (the same samples) once per test program, and the 4,044-byte 'FLLR'
+// padding chunk that RAVDESS's recorder put between 'fmt ' and 'data' is put back, so the
+// header is laid out as the corpus's is.
 const fs::path& source_take() {
-  static const fs::path take = testing::ravdess_takes().at(0).audio;
+  static const ScratchDir dir;
+  static const fs::path take = [] {
+    const fs::path wav = dir / "03-01-03-01-01-01-01.wav";
+    testing::make_fixture("sox", {testing::ravdess_takes().at(0).audio.string(), "-b", "16", wav.string()});
+    std::string bytes = read_bytes(wav);
+    const std::size_t data = wav_data_offset(bytes) - 8;  // sox writes 'data' right after 'fmt '
+    const auto le32 = [](std::uint32_t v) {
+      return std::string{static_cast<char>(v), static_cast<char>(v >> 8), static_cast<char>(v >> 16),
+                         static_cast<char>(v >> 24)};
+    };
+    constexpr std::uint32_t kPadding = 4044;
+    bytes.insert(data, "FLLR" + le32(kPadding) + std::string(kPadding, '\0'));
+    bytes.replace(4, 4, le32(static_cast<std::uint32_t>(bytes.size() - 8)));
+    write_bytes(wav, bytes);
+    return wav;
+  }();
   return take;
 }
 
@@ -70,13 +89,15 @@ bool on_16_bit_grid(const std::vector<float>& samples) {
 
 // ---- real recordings ----
 
-TEST(DecodeRavdess, EveryTakeDecodesAsTheHeaderSays) {
-  const auto takes = testing::ravdess_takes();
+// Every take of a RAVDESS directory (the corpus's WAV files, the fixture's FLAC copies)
+// decodes to what sox reads in its header: real 48 kHz 16-bit speech of 3 to 5 seconds.
+void expect_every_take_decodes(const fs::path& dir, const std::vector<testing::RavdessTake>& takes,
+                               const std::string& extension) {
   ASSERT_FALSE(takes.empty());
-  // "Every take" means every WAV on disk, not just those the manifest lists.
+  // "Every take" means every file on disk, not just those the manifest lists.
   std::set<std::string> listed;
   for (const auto& take : takes) listed.insert(take.audio.string());
-  const std::vector<std::string> on_disk = wav_files_under(testing::ravdess_dir() / "audio");
+  const std::vector<std::string> on_disk = files_under(dir / "audio", extension);
   EXPECT_EQ(listed, std::set<std::string>(on_disk.begin(), on_disk.end()));
 
   const auto frames = testing::soxi_values("-s", on_disk);
@@ -105,9 +126,32 @@ TEST(DecodeRavdess, EveryTakeDecodesAsTheHeaderSays) {
   EXPECT_GE(mono, static_cast<int>(on_disk.size()) - 1);
 }
 
+TEST(DecodeRavdess, EveryFixtureTakeDecodesAsTheHeaderSays) {
+  expect_every_take_decodes(testing::ravdess_dir(), testing::ravdess_takes(), ".flac");
+}
+
+TEST(DecodeRavdess, EveryCorpusTakeDecodesAsTheHeaderSays) {
+  VOICEFACE_REQUIRE_CORPUS();
+  expect_every_take_decodes(testing::corpus_ravdess_dir(), testing::corpus_ravdess_takes(), ".wav");
+}
+
+TEST(DecodeRavdess, TheFixtureHoldsTheCorpusSamplesExactly) {
+  // tests/data/ravdess is the corpus re-encoded losslessly: the same samples, bit for bit.
+  VOICEFACE_REQUIRE_CORPUS();
+  for (const auto& take : testing::ravdess_takes()) {
+    SCOPED_TRACE(take.audio);
+    const fs::path original = testing::corpus_ravdess_dir() / "audio" / take.audio.parent_path().filename() /
+                              take.audio.filename().replace_extension(".wav");
+    const AudioClip flac = decode_audio(take.audio), wav = decode_audio(original);
+    EXPECT_EQ(flac.sample_rate, wav.sample_rate);
+    EXPECT_EQ(flac.channels, wav.channels);
+    EXPECT_EQ(flac.samples, wav.samples);
+  }
+}
+
 void expect_package_speech(const fs::path& dir, const std::string& package, int expected_rate) {
   ASSERT_TRUE(fs::is_directory(dir)) << dir << " missing: install the Debian package " << package;
-  const std::vector<std::string> files = wav_files_under(dir);
+  const std::vector<std::string> files = files_under(dir);
   ASSERT_FALSE(files.empty());
   const auto frames = testing::soxi_values("-s", files);
   const auto rates = testing::soxi_values("-r", files);

@@ -18,10 +18,10 @@ voiceface_benchmark(bench_mp4_writer bench_mp4_writer.cpp
 # Predict speed (audio seconds per wall second, 2 threads) of every architecture on a real
 # RAVDESS take and on a 60 s concatenation of takes.
 voiceface_benchmark(predict_bench predict_bench.cpp LIBS voiceface::model voiceface::audio)
-target_compile_definitions(predict_bench PRIVATE VOICEFACE_TEST_DATA="${VOICEFACE_TEST_DATA}")
+target_compile_definitions(predict_bench PRIVATE VOICEFACE_BENCH_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 
 # Render + encode speed (frames/s) of the real pipeline on a RAVDESS take: FaceRenderer +
 # Mp4Writer at 512x512 and 1280x720, and the compare layout at 1280x720.
 voiceface_benchmark(pipeline_bench pipeline_bench.cpp
   LIBS voiceface::render voiceface::mux voiceface::audio voiceface::track)
-target_compile_definitions(pipeline_bench PRIVATE VOICEFACE_TEST_DATA="${VOICEFACE_TEST_DATA}")
+target_compile_definitions(pipeline_bench PRIVATE VOICEFACE_BENCH_DATA="${PROJECT_SOURCE_DIR}/tests/data")

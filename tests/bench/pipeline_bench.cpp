@@ -25,8 +25,10 @@ using namespace voiceface;
 namespace fs = std::filesystem;
 
 fs::path ravdess_dir() {
+  // The fixture every clone has, so that figures compare across machines; VOICEFACE_DATA
+  // points a run at another RAVDESS-layout directory (the full corpus) instead.
   const char* env = std::getenv("VOICEFACE_DATA");
-  return fs::path(env && *env ? env : VOICEFACE_TEST_DATA) / "ravdess";
+  return fs::path(env && *env ? env : VOICEFACE_BENCH_DATA) / "ravdess";
 }
 
 // MANIFEST.csv's first two takes: the audio of the first, and both tracks retimed to it.

@@ -24,8 +24,10 @@ namespace {
 using namespace voiceface;
 
 std::filesystem::path ravdess_dir() {
+  // The fixture every clone has, so that figures compare across machines; VOICEFACE_DATA
+  // points a run at another RAVDESS-layout directory (the full corpus) instead.
   const char* env = std::getenv("VOICEFACE_DATA");
-  return std::filesystem::path(env && *env ? env : VOICEFACE_TEST_DATA) / "ravdess";
+  return std::filesystem::path(env && *env ? env : VOICEFACE_BENCH_DATA) / "ravdess";
 }
 
 // The takes listed in MANIFEST.csv, decoded, in order.

@@ -14,6 +14,7 @@ voiceface_test(cli_tests
   progress_test.cpp
   docs_examples_test.cpp
   make_predict_command_test.cpp
+  corpus_test.cpp
   LIBS voiceface_mp4_probe voiceface::render opencv_imgcodecs PkgConfig::SNDFILE nlohmann_json::nlohmann_json)
 # The tests run build/voiceface, so building them builds it.
 add_dependencies(cli_tests voiceface)

@@ -57,7 +57,7 @@ std::vector<std::vector<std::string>> documented_commands(const fs::path& markdo
 }
 
 bool is_repository_path(const std::string& text) {
-  return text.rfind("../shared/", 0) == 0 || text.rfind("examples/", 0) == 0;
+  return text.rfind("tests/data/", 0) == 0 || text.rfind("examples/", 0) == 0;
 }
 
 TEST(DocsExamples, EveryCliExampleRunsAsWritten) {

@@ -137,12 +137,14 @@ TEST(RenderCommand, PngFramesAndContactSheet) {
   EXPECT_GT(sheet_image.rows, 3 * 512);
   EXPECT_LT(sheet_image.cols, 4 * 600);
   EXPECT_LT(sheet_image.rows, 3 * 600);
-  // The first tile is frame 1 itself: find it by template matching near the top left.
+  // The first tile is frame 1 itself: found by template matching near the top left, then
+  // compared pixel by pixel there (matchTemplate's own score carries rounding noise).
   cv::Mat score;
   cv::matchTemplate(sheet_image(cv::Rect(0, 0, 600, 600)), first, score, cv::TM_SQDIFF);
-  double least = 0;
-  cv::minMaxLoc(score, &least);
-  EXPECT_EQ(least, 0.0) << "frame 1 is not in the sheet's first cell";
+  cv::Point best;
+  cv::minMaxLoc(score, nullptr, nullptr, &best);
+  EXPECT_EQ(count_differing(sheet_image(cv::Rect(best, first.size())), first), 0)
+      << "frame 1 is not in the sheet's first cell";
 }
 
 // Frames of the same 0.2 s excerpt under different looks, as PNGs (lossless, so pixels

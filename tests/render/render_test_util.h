@@ -68,7 +68,7 @@ inline std::vector<cv::Point> pixels_of(const cv::Mat& image, const cv::Scalar& 
   return out;
 }
 
-// Real OpenFace tracks of the shared RAVDESS takes, every `step`-th take.
+// Real OpenFace tracks of the fixture's RAVDESS takes, every `step`-th take.
 inline std::vector<AuTrack> ravdess_tracks(std::size_t step = 1) {
   std::vector<AuTrack> tracks;
   const auto takes = ravdess_takes();

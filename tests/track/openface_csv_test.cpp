@@ -1,4 +1,4 @@
-// OpenFace CSV reading and writing, on the shared RAVDESS tracks and on files built here
+// OpenFace CSV reading and writing, on the real RAVDESS tracks and on files built here
 // in OpenFace's documented layouts.
 #include "track/openface_csv.h"
 
@@ -75,9 +75,8 @@ std::string input_error_message(F&& f) {
 
 // ---------------------------------------------------------------- real data
 
-TEST(OpenFaceCsv, ReadsEveryRavdessTrack) {
-  const auto takes = testing::ravdess_takes();
-  ASSERT_EQ(takes.size(), 159u);
+// Every track of a RAVDESS directory reads as a naive parse of the same text does.
+void expect_every_track_reads(const std::vector<testing::RavdessTake>& takes) {
   double seconds = 0;
   for (const auto& take : takes) {
     SCOPED_TRACE(take.labels.string());
@@ -105,6 +104,19 @@ TEST(OpenFaceCsv, ReadsEveryRavdessTrack) {
   }
   // Information for the report, not a timed assertion.
   std::printf("parsed %zu RAVDESS tracks in %.1f ms\n", takes.size(), seconds * 1000);
+}
+
+TEST(OpenFaceCsv, ReadsEveryFixtureTrack) {
+  const auto takes = testing::ravdess_takes();
+  ASSERT_EQ(takes.size(), 24u);
+  expect_every_track_reads(takes);
+}
+
+TEST(OpenFaceCsv, ReadsEveryCorpusTrack) {
+  VOICEFACE_REQUIRE_CORPUS();
+  const auto takes = testing::corpus_ravdess_takes();
+  ASSERT_EQ(takes.size(), 159u);
+  expect_every_track_reads(takes);
 }
 
 TEST(OpenFaceCsv, KnownValuesOfTheFirstRavdessTake) {

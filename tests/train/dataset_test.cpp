@@ -56,6 +56,16 @@ TEST(RavdessPairing, PairsEveryRealTakeWithItsLabelsByName) {
   for (const auto& t : voiceface::testing::ravdess_takes())
     listed.insert({t.audio.filename().string(), t.labels.filename().string()});
   EXPECT_EQ(ours, listed);
+  EXPECT_EQ(actors_of(takes), (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 17, 18, 19, 20}));
+}
+
+TEST(RavdessPairing, PairsTheWholeCorpus) {
+  VOICEFACE_REQUIRE_CORPUS();
+  int unpaired = -1;
+  const std::vector<TakeSource> takes = find_ravdess_takes(voiceface::testing::corpus_ravdess_dir(), &unpaired);
+  EXPECT_EQ(takes.size(), voiceface::testing::corpus_ravdess_takes().size());
+  EXPECT_EQ(takes.size(), 159u);  // 20 actors x 8 takes, less the one without labels
+  EXPECT_EQ(unpaired, 0);
   EXPECT_EQ(actors_of(takes).size(), 20u);
 }
 
@@ -64,11 +74,11 @@ TEST(RavdessPairing, LeavesOutAudioWithoutLabelsAndCountsIt) {
   fs::create_directories(dir / "audio" / "Actor_03");
   fs::create_directories(dir / "openface");
   const fs::path real = ravdess_dir();
-  fs::copy_file(real / "audio/Actor_03/03-01-03-01-01-01-03.wav", dir / "audio/Actor_03/03-01-03-01-01-01-03.wav");
-  fs::copy_file(real / "audio/Actor_03/03-01-03-01-01-02-03.wav", dir / "audio/Actor_03/03-01-03-01-01-02-03.wav");
+  fs::copy_file(real / "audio/Actor_03/03-01-03-01-01-01-03.flac", dir / "audio/Actor_03/03-01-03-01-01-01-03.flac");
+  fs::copy_file(real / "audio/Actor_03/03-01-03-02-02-01-03.flac", dir / "audio/Actor_03/03-01-03-02-02-01-03.flac");
   fs::copy_file(real / "openface/01-01-03-01-01-01-03.csv", dir / "openface/01-01-03-01-01-01-03.csv");
   // A label for a take whose audio is absent, and a file that is no RAVDESS name.
-  fs::copy_file(real / "openface/01-01-03-02-02-02-03.csv", dir / "openface/01-01-03-02-02-02-03.csv");
+  fs::copy_file(real / "openface/01-01-03-01-01-01-04.csv", dir / "openface/01-01-03-01-01-01-04.csv");
   write_text(dir / "openface" / "notes.csv", "x\n");
   int unpaired = -1;
   const std::vector<TakeSource> takes = find_ravdess_takes(dir.path(), &unpaired);

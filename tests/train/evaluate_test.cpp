@@ -72,7 +72,7 @@ TEST(Evaluate, BaselinesOnRealDataGiveFiniteNumbers) {
   NullProgress quiet;
   const model::Model model = untrained_model();
   const EvaluationReport report = evaluate(model, data(), {18}, quiet, {}, 1);
-  EXPECT_EQ(report.takes, 8);
+  EXPECT_EQ(report.takes, 2);  // actor 18's takes in the fixture
   EXPECT_EQ(report.baseline_actors, (std::vector<int>{1, 2, 3, 4}));
   // Model and training mean for every AU, loudness for the two mouth AUs.
   EXPECT_EQ(report.rows.size(), 4u * 2 + 2);
@@ -117,7 +117,7 @@ TEST(Evaluate, TableCsvAndJsonAgree) {
   const std::string csv = format_csv(report);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(report.rows.size()) + 1);
   const nlohmann::json json = nlohmann::json::parse(to_json(report).dump());
-  EXPECT_EQ(json["takes"], 8);
+  EXPECT_EQ(json["takes"], 2);
   EXPECT_TRUE(json["aus"]["AU06"]["training mean"]["pearson"].is_null());
   EXPECT_DOUBLE_EQ(json["aus"]["AU26"]["rms loudness"]["ccc"].get<double>(),
                    report.find("AU26", kLoudnessPredictor)->metrics.ccc);
@@ -148,7 +148,7 @@ TEST(Evaluate, RunEvaluationWritesItsFiles) {
   options.threads = 1;
   NullProgress quiet;
   const EvaluationReport report = run_evaluation(options, quiet);
-  EXPECT_EQ(report.takes, 8);
+  EXPECT_EQ(report.takes, 2);  // actor 18's takes in the fixture
   EXPECT_TRUE(std::filesystem::exists(dir / "e.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "e.json"));
   EXPECT_THROW(run_evaluation(options, quiet), OutputError);  // no silent overwrite

@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using voiceface::testing::ScratchDir;
 
-// Actors 1 and 2 to train on, 17 to validate on: 24 real takes, loaded once.
+// Actors 1 and 2 to train on, 17 to validate on: the fixture's 6 real takes, loaded once.
 const Dataset& small_data() {
   static const Dataset data = [] {
     const std::vector<TakeSource> all = find_ravdess_takes(voiceface::testing::ravdess_dir());
@@ -110,7 +110,7 @@ TEST(Training, SequenceNetworkLearnsFromWholeTakes) {
   torch::manual_seed(12);
   auto network = model::make_network({model::Architecture::cnn_bilstm_seq, config, data.aus});
   BatchAssembler assembler(data, config, stats.mean, stats.stddev);
-  const std::vector<std::size_t> batch_takes(train.begin(), train.begin() + 4);
+  const std::vector<std::size_t> batch_takes(train.begin(), train.begin() + 2);  // actor 1's two takes
   const BatchAssembler::SequenceBatch batch = assembler.assemble_takes(batch_takes.data(), batch_takes.size());
   const auto terms_now = [&] {
     torch::NoGradGuard no_grad;
