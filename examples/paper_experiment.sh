@@ -26,7 +26,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 epochs=10
 out=paper-experiment
 build="$root/build"
-data="$root/../shared/data/ravdess"
+data="${VOICEFACE_DATA:-$root/../shared/data}/ravdess"  # the full corpus (README: "The full corpus")
 jobs=2
 quick=0
 ours_epochs=0
@@ -43,6 +43,11 @@ while [ $# -gt 0 ]; do
     *) echo "paper_experiment: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
+
+if [ ! -d "$data/audio" ] || [ ! -d "$data/openface" ]; then
+  echo "paper_experiment: $data: not the RAVDESS corpus (audio/ and openface/); set VOICEFACE_DATA or --data (README: \"The full corpus\")" >&2
+  exit 3
+fi
 
 voiceface="$build/voiceface"
 plot="$build/voiceface_plot"
