@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <random>
+#include <set>
 #include <system_error>
 
 #include "common/error.h"
@@ -50,6 +51,26 @@ void AtomicOutput::commit() {
   fs::rename(temp_, target_, ec);
   if (ec) throw OutputError(file_message(target_.string(), "cannot move finished file into place: " + ec.message()));
   committed_ = true;
+}
+
+void check_outputs(const std::vector<PlannedOutput>& outputs, Overwrite overwrite) {
+  std::set<fs::path> seen;
+  for (const PlannedOutput& output : outputs) {
+    if (!seen.insert(fs::absolute(output.path).lexically_normal()).second)
+      throw UsageError(file_message(output.path.string(), "named as two different outputs"));
+    if (!output.directory) {
+      AtomicOutput probe(output.path, overwrite);  // exactly the checks a real write makes
+      continue;
+    }
+    std::error_code ec;
+    if (fs::exists(output.path, ec)) {
+      if (!fs::is_directory(output.path, ec))
+        throw OutputError(file_message(output.path.string(), "exists and is not a directory"));
+      if (!fs::is_empty(output.path, ec) && overwrite == Overwrite::refuse)
+        throw OutputError(file_message(output.path.string(), "is not empty (pass --overwrite to replace its frames)"));
+    }
+    ensure_writable_directory(output.path.has_parent_path() ? output.path.parent_path() : fs::path("."), false);
+  }
 }
 
 }  // namespace voiceface

@@ -4,6 +4,7 @@
 // throws, the destructor removes the temporary and the target is left as it was.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace voiceface {
 
@@ -35,5 +36,20 @@ private:
 // Checks that `dir` exists (creating it when `create` is set) and is writable; throws
 // OutputError naming it otherwise.
 void ensure_writable_directory(const std::filesystem::path& dir, bool create);
+
+// One output a job will write: a file (written through AtomicOutput) or a directory of
+// files (PNG frames).
+struct PlannedOutput {
+  std::filesystem::path path;
+  bool directory = false;
+};
+
+// THE check every job makes before its long work starts, so that a typo in a path fails
+// in a second rather than after a minute of prediction: a file output must not exist
+// (unless overwrite is allowed) nor be a directory, and its directory must exist and be
+// writable; a directory output must be a directory or absent, and empty unless overwrite
+// is allowed. Throws OutputError naming the first output that cannot be written, or
+// UsageError when two outputs are the same path. Creates nothing.
+void check_outputs(const std::vector<PlannedOutput>& outputs, Overwrite overwrite);
 
 }  // namespace voiceface

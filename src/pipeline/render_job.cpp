@@ -85,20 +85,15 @@ std::string format_time(double seconds) {
 
 }  // namespace
 
-void check_outputs(const OutputOptions& outputs) {
-  // AtomicOutput's constructor performs exactly the checks a real write would.
-  if (outputs.video) AtomicOutput probe(*outputs.video, outputs.overwrite);
-  if (outputs.contact_sheet) AtomicOutput probe(*outputs.contact_sheet, outputs.overwrite);
-  if (outputs.png_dir) {
-    std::error_code ec;
-    if (fs::exists(*outputs.png_dir, ec) && !fs::is_directory(*outputs.png_dir, ec))
-      throw OutputError(file_message(outputs.png_dir->string(), "exists and is not a directory"));
-    if (fs::exists(*outputs.png_dir, ec) && !fs::is_empty(*outputs.png_dir, ec) && outputs.overwrite == Overwrite::refuse)
-      throw OutputError(file_message(outputs.png_dir->string(), "is not empty (pass --overwrite to replace its frames)"));
-    const fs::path parent = outputs.png_dir->has_parent_path() ? outputs.png_dir->parent_path() : fs::path(".");
-    ensure_writable_directory(parent, false);
-  }
+std::vector<PlannedOutput> planned_outputs(const OutputOptions& outputs) {
+  std::vector<PlannedOutput> planned;
+  if (outputs.video) planned.push_back({*outputs.video, false});
+  if (outputs.png_dir) planned.push_back({*outputs.png_dir, true});
+  if (outputs.contact_sheet) planned.push_back({*outputs.contact_sheet, false});
+  return planned;
 }
+
+void check_outputs(const OutputOptions& outputs) { check_outputs(planned_outputs(outputs), outputs.overwrite); }
 
 void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, cv::Size size,
                    const FrameFunction& draw, const OutputOptions& outputs, ProgressSink& progress) {

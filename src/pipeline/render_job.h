@@ -34,8 +34,9 @@ struct OutputOptions {
   bool has_any() const { return video || png_dir || contact_sheet; }
 };
 
-// Checks every output location before any long work starts, so a typo in a path fails
-// in a second rather than after a minute of prediction. Throws OutputError.
+// The files and directories `outputs` names, for check_outputs (common/atomic_output.h),
+// and that check applied to them.
+std::vector<PlannedOutput> planned_outputs(const OutputOptions& outputs);
 void check_outputs(const OutputOptions& outputs);
 
 // Renders `frames` frames at `rate` with `draw` and writes the requested outputs.

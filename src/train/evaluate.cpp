@@ -206,12 +206,10 @@ EvaluationReport evaluate(const model::Model& model, const Dataset& data, const 
 EvaluationReport run_evaluation(const EvaluateOptions& options, ProgressSink& progress) {
   if (options.data.empty()) throw UsageError("no evaluation data given");
   // Check the outputs before the work.
-  for (const std::filesystem::path& path : {options.csv_output, options.json_output}) {
-    if (path.empty()) continue;
-    ensure_writable_directory(path.has_parent_path() ? path.parent_path() : std::filesystem::path("."), false);
-    if (options.overwrite == false && std::filesystem::exists(path))
-      throw OutputError(file_message(path.string(), "already exists (allow overwriting to replace it)"));
-  }
+  std::vector<PlannedOutput> planned;
+  for (const std::filesystem::path& path : {options.csv_output, options.json_output})
+    if (!path.empty()) planned.push_back({path, false});
+  check_outputs(planned, options.overwrite ? Overwrite::allow : Overwrite::refuse);
   const model::Model model = options.model.empty() ? model::load_default_model() : model::load_model(options.model);
 
   const std::vector<TakeSource> all = find_takes(options.data);

@@ -133,18 +133,13 @@ bool load_optimizer(torch::optim::Adam& optimizer, const fs::path& path) {
   return true;
 }
 
-void check_outputs(const TrainOptions& options, const fs::path& checkpoint) {
+void check_training_outputs(const TrainOptions& options, const fs::path& checkpoint) {
   if (options.output.empty()) throw UsageError("no output model path given");
-  const fs::path dir = options.output.has_parent_path() ? options.output.parent_path() : fs::path(".");
-  ensure_writable_directory(dir, false);
-  if (!options.log_csv.empty())
-    ensure_writable_directory(options.log_csv.has_parent_path() ? options.log_csv.parent_path() : fs::path("."), false);
+  std::vector<PlannedOutput> planned;
+  for (const fs::path& path : {options.output, options.log_csv, checkpoint, optimizer_path(checkpoint)})
+    if (!path.empty()) planned.push_back({path, false});
   // A resumed run continues the same files, so it may replace them.
-  if (options.overwrite || !options.resume.empty()) return;
-  for (const fs::path& path : {options.output, options.log_csv, checkpoint, optimizer_path(checkpoint)}) {
-    if (!path.empty() && fs::exists(path))
-      throw OutputError(file_message(path.string(), "already exists (allow overwriting to replace it)"));
-  }
+  check_outputs(planned, options.overwrite || !options.resume.empty() ? Overwrite::allow : Overwrite::refuse);
 }
 
 std::vector<int> actors_of_takes(const Dataset& data, const std::vector<std::size_t>& takes) {
@@ -256,7 +251,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
       throw UsageError("actor " + std::to_string(actor) + " is both a training and a validation actor");
 
   const fs::path checkpoint = options.checkpoint.empty() ? default_checkpoint_path(options.output) : options.checkpoint;
-  check_outputs(options, checkpoint);
+  check_training_outputs(options, checkpoint);
   set_threads(options.threads);
 
   // ---- the split, by actor ----

@@ -1,0 +1,3 @@
+# The common layer: exact frame times, atomic outputs, the one output check, interrupts.
+voiceface_test(common_tests frame_rate_test.cpp atomic_output_test.cpp output_check_test.cpp interrupt_test.cpp
+  LIBS voiceface::common)
