@@ -38,8 +38,9 @@ add_subdirectory(src/mux)        # frames + AudioClip -> MP4 (H.264 + AAC)
 add_subdirectory(src/features)   # AudioClip -> Karras autocorrelation features
 add_subdirectory(src/model)      # networks, model file, AudioClip -> AuTrack predictor
 add_subdirectory(src/train)      # data sets, losses, trainer, evaluation metrics
-add_subdirectory(src/pipeline)   # render / make / compare jobs over the stages above
-add_subdirectory(src/cli)        # the voiceface executable
+add_subdirectory(src/pipeline)   # track sources, rendering to outputs (MP4, PNG frames, sheets)
+add_subdirectory(src/jobs)       # the job API: one function per command, batch included
+add_subdirectory(src/cli)        # the voiceface executable: arguments -> jobs, errors -> exit codes
 add_subdirectory(examples)       # helper programs of the examples (plots for the paper experiment)
 
 if(VOICEFACE_BUILD_TESTS)

@@ -4,15 +4,10 @@
 #include <filesystem>
 #include <iostream>
 
-#include "audio/decode.h"
 #include "common/error.h"
-#include "model/model_file.h"
-#include "model/predictor.h"
-#include "pipeline/image_io.h"
-#include "pipeline/render_job.h"
-#include "pipeline/track_source.h"
-#include "render/contact_sheet.h"
-#include "track/openface_csv.h"
+#include "common/interrupt.h"
+#include "jobs/batch.h"
+#include "jobs/jobs.h"
 
 namespace voiceface::cli {
 namespace fs = std::filesystem;
@@ -20,16 +15,16 @@ namespace fs = std::filesystem;
 // ---------------------------------------------------------------- reporting
 
 Reporter::Reporter(const GlobalArgs& args) : quiet_(args.quiet) {
-  const bool json = args.progress == "json";
-  if (json) {
+  if (args.progress == "json") {
     auto sink = std::make_unique<JsonProgress>(stderr);
     json_ = sink.get();
-    progress_ = std::move(sink);
-  } else if (args.quiet || args.progress == "none") {
-    progress_ = std::make_unique<NullProgress>();
+    sink_ = std::move(sink);
+  } else if (args.quiet) {
+    sink_ = std::make_unique<NullProgress>();
   } else {
-    progress_ = std::make_unique<TerminalProgress>(stderr);
+    sink_ = std::make_unique<TerminalProgress>(stderr, args.progress != "none");
   }
+  interruptible_ = std::make_unique<InterruptibleProgress>(*sink_);
 }
 
 void Reporter::started(const std::string& command, const std::string& input) {
@@ -54,17 +49,15 @@ void Reporter::failed(int exit_code, const std::string& message) {
   std::fprintf(stderr, "voiceface: error: %s\n", message.c_str());
 }
 
-void Reporter::note(const std::string& text) {
-  if (!quiet_ && !json_) std::fprintf(stderr, "voiceface: %s\n", text.c_str());
-}
-
 // ---------------------------------------------------------------- shared option groups
 
 namespace {
 
-void add_look_options(CLI::App* cmd, LookArgs& look, const std::string& default_size) {
+void add_look_options(CLI::App* cmd, jobs::LookSpec& look, const std::string& default_size,
+                      const std::string& size_help = "frame size WIDTHxHEIGHT (even numbers)") {
   look.size = default_size;
-  cmd->add_option("--size", look.size, "frame size WIDTHxHEIGHT (even numbers)")->capture_default_str();
+  auto* size = cmd->add_option("--size", look.size, size_help);
+  if (!default_size.empty()) size->capture_default_str();
   cmd->add_option("--fps", look.fps, "frame rate: 30, 25, 29.97 or 30000/1001")->capture_default_str();
   cmd->add_option("--style", look.style, "built-in style (" + std::string("friendly, anime") +
                                              ") or a style file (.json, see docs/face-rig.md)")
@@ -74,11 +67,7 @@ void add_look_options(CLI::App* cmd, LookArgs& look, const std::string& default_
   cmd->add_option("--seed", look.seed, "seed of the procedural blinks")->capture_default_str();
 }
 
-void add_output_options(CLI::App* cmd, OutputArgs& out, bool video_required) {
-  auto* o = cmd->add_option("-o,--output", out.video, "the MP4 to write");
-  if (video_required) o->required();
-  cmd->add_option("--png-dir", out.png_dir, "also write every frame as PNG into this directory");
-  cmd->add_option("--contact-sheet", out.contact_sheet, "also write a PNG sheet of sampled frames");
+void add_encode_options(CLI::App* cmd, jobs::OutputSpec& out) {
   cmd->add_flag("-y,--overwrite", out.overwrite, "replace output files that already exist");
   cmd->add_option("--crf", out.crf, "H.264 quality, 0-51 (lower is better, larger)")->capture_default_str();
   cmd->add_option("--preset", out.preset, "x264 preset (ultrafast ... veryslow)")
@@ -87,97 +76,17 @@ void add_output_options(CLI::App* cmd, OutputArgs& out, bool video_required) {
       ->capture_default_str();
 }
 
-std::shared_ptr<const model::Model> load_model_or_default(const std::string& path) {
-  if (path.empty()) return std::make_shared<const model::Model>(model::load_default_model());
-  return std::make_shared<const model::Model>(model::load_model(path));
+void add_output_options(CLI::App* cmd, jobs::OutputSpec& out) {
+  cmd->add_option("-o,--output", out.video, "the MP4 to write");
+  cmd->add_option("--png-dir", out.png_dir, "also write every frame as PNG into this directory");
+  cmd->add_option("--contact-sheet", out.contact_sheet, "also write a PNG sheet of sampled frames");
+  add_encode_options(cmd, out);
 }
 
-std::string model_label(const std::string& path) {
-  return path.empty() ? std::string("voiceface") : fs::path(path).stem().string();
-}
-
-// ---------------------------------------------------------------- render
-
-struct RenderArgs {
-  std::string track, audio;
-  LookArgs look;
-  OutputArgs out;
-};
-
-std::string run_render(const RenderArgs& args, const GlobalArgs& global, Reporter& reporter) {
-  const cv::Size size = parse_size(args.look.size);
-  const FrameRate rate = FrameRate::parse(args.look.fps);
-  const FaceLook look = make_look(args.look);
-  const OutputOptions outputs = make_outputs(args.out, global.threads);
-  check_outputs(outputs);
-
-  const AudioClip audio = decode_audio(args.audio);
-  const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
-  const AuTrack track = CsvTrackSource("track", args.track).track_for(audio, rate, frames, reporter.progress());
-  render_face_video(audio, track, size, look, outputs, reporter.progress());
-  return outputs.video ? outputs.video->string() : outputs.png_dir ? outputs.png_dir->string() : outputs.contact_sheet->string();
-}
-
-// ---------------------------------------------------------------- compare
-
-struct CompareArgs {
-  std::string audio;
-  std::vector<std::string> tracks, models;
-  LookArgs look;
-  OutputArgs out;
-};
-
-std::string run_compare(const CompareArgs& args, const GlobalArgs& global, Reporter& reporter) {
-  if (args.tracks.size() + args.models.size() < 1)
-    throw UsageError("compare needs at least one --track LABEL=FILE.csv or --model LABEL=FILE");
-  const cv::Size size = parse_size(args.look.size);
-  const FrameRate rate = FrameRate::parse(args.look.fps);
-  const FaceLook look = make_look(args.look);
-  const OutputOptions outputs = make_outputs(args.out, global.threads);
-  check_outputs(outputs);
-
-  // Every source is opened before any work, so a bad model file fails at once.
-  std::vector<std::unique_ptr<TrackSource>> sources;
-  for (const auto& spec : args.tracks) {
-    auto [label, path] = split_labelled_path(spec);
-    if (path.empty()) throw UsageError("--track " + spec + ": give the track file after '=' (LABEL=FILE.csv)");
-    sources.push_back(std::make_unique<CsvTrackSource>(label, path));
-  }
-  for (const auto& spec : args.models) {
-    auto [label, path] = split_labelled_path(spec);
-    sources.push_back(std::make_unique<ModelTrackSource>(label, load_model_or_default(path.string()), global.threads));
-  }
-
-  const AudioClip audio = decode_audio(args.audio);
-  const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
-  std::vector<render::LabelledTrack> tracks;
-  for (const auto& source : sources)
-    tracks.push_back({source->label(), source->track_for(audio, rate, frames, reporter.progress())});
-  render_comparison_video(audio, tracks, size, look, outputs, reporter.progress());
-  return outputs.video ? outputs.video->string() : outputs.png_dir ? outputs.png_dir->string() : outputs.contact_sheet->string();
-}
-
-// ---------------------------------------------------------------- predict
-
-struct PredictArgs {
-  std::string audio, output, model, fps = "30";
-  bool overwrite = false;
-};
-
-std::string run_predict(const PredictArgs& args, const GlobalArgs& global, Reporter& reporter) {
-  const FrameRate rate = FrameRate::parse(args.fps);
-  const Overwrite overwrite = args.overwrite ? Overwrite::allow : Overwrite::refuse;
-  if (args.output != "-") AtomicOutput probe(args.output, overwrite);  // fail before the work
-  const auto model = load_model_or_default(args.model);
-  const AudioClip audio = decode_audio(args.audio);
-  const ModelTrackSource source(model_label(args.model), model, global.threads);
-  const AuTrack track = source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), reporter.progress());
-  if (args.output == "-") {
-    write_openface_csv(track, std::cout);
-    return "";
-  }
-  write_openface_csv(track, args.output, overwrite);
-  return args.output;
+// The summary line and the exit code of a batch: 5 when some inputs failed.
+CommandResult finish_batch(const jobs::BatchOptions& options, const jobs::BatchSummary& summary, Reporter& reporter) {
+  reporter.progress().note(summary.text());
+  return {options.out_dir.string(), summary.failed > 0 ? kSomeInputsFailed : kDone};
 }
 
 // ---------------------------------------------------------------- make
@@ -185,56 +94,57 @@ std::string run_predict(const PredictArgs& args, const GlobalArgs& global, Repor
 struct MakeArgs {
   std::vector<std::string> inputs;
   std::string out_dir, model, save_track;
-  LookArgs look;
-  OutputArgs out;
+  jobs::LookSpec look;
+  jobs::OutputSpec out;
 };
 
-std::string run_make(const MakeArgs& args, const GlobalArgs& global, Reporter& reporter) {
+CommandResult run_make(const MakeArgs& args, const GlobalArgs& global, Reporter& reporter) {
   const bool batch = !args.out_dir.empty();
   if (batch == !args.out.video.empty())
     throw UsageError("give -o OUT.mp4 for one input, or --out-dir DIR for a batch (not both)");
   if (!batch && args.inputs.size() != 1)
     throw UsageError("several inputs need --out-dir DIR (one MP4 per input, named after it)");
   if (batch && (!args.out.png_dir.empty() || !args.out.contact_sheet.empty() || !args.save_track.empty()))
-    throw UsageError("--png-dir, --contact-sheet and --save-track take one input; drop --out-dir");
-  const cv::Size size = parse_size(args.look.size);
-  const FrameRate rate = FrameRate::parse(args.look.fps);
-  const FaceLook look = make_look(args.look);
-  const auto model = load_model_or_default(args.model);
-  const ModelTrackSource source(model_label(args.model), model, global.threads);
-  if (batch) ensure_writable_directory(args.out_dir, true);
-
-  const Overwrite overwrite = args.out.overwrite ? Overwrite::allow : Overwrite::refuse;
-  for (std::size_t i = 0; i < args.inputs.size(); ++i) {
-    OutputArgs out_args = args.out;
-    if (batch) out_args.video = (fs::path(args.out_dir) / fs::path(args.inputs[i]).stem()).string() + ".mp4";
-    const OutputOptions outputs = make_outputs(out_args, global.threads);
-    check_outputs(outputs);
-    if (!args.save_track.empty()) AtomicOutput probe(args.save_track, overwrite);
-    if (batch) reporter.note("[" + std::to_string(i + 1) + "/" + std::to_string(args.inputs.size()) + "] " + args.inputs[i]);
-
-    const AudioClip audio = decode_audio(args.inputs[i]);
-    const AuTrack track = source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), reporter.progress());
-    if (!args.save_track.empty()) write_openface_csv(track, args.save_track, overwrite);
-    render_face_video(audio, track, size, look, outputs, reporter.progress());
+    throw UsageError("--png-dir, --contact-sheet and --save-track take one input; drop --out-dir (or use voiceface batch)");
+  if (!batch) {
+    jobs::MakeOptions options;
+    options.input = args.inputs.front();
+    options.model = args.model;
+    options.save_track = args.save_track;
+    options.look = args.look;
+    options.outputs = args.out;
+    options.threads = global.threads;
+    return {jobs::run_make(options, reporter.progress())};
   }
-  return batch ? args.out_dir : args.out.video;
+  // Several inputs are a batch, with the batch's fault isolation, skipping and exit 5.
+  jobs::BatchOptions options;
+  options.inputs.assign(args.inputs.begin(), args.inputs.end());
+  options.out_dir = args.out_dir;
+  options.model = args.model;
+  options.look = args.look;
+  options.encode = args.out;
+  options.threads = global.threads;
+  return finish_batch(options, jobs::run_batch(options, reporter.progress()), reporter);
 }
 
-// ---------------------------------------------------------------- rig-sheet
+// ---------------------------------------------------------------- batch
 
-struct RigSheetArgs {
-  LookArgs look;
-  std::string output;
-  int tile = 256;
-  bool overwrite = false;
+struct BatchArgs {
+  std::vector<std::string> inputs;
+  std::string shard = "0/1";
+  jobs::BatchOptions options;
+  std::string out_dir, model, report;
 };
 
-std::string run_rig_sheet(const RigSheetArgs& args) {
-  const FaceLook look = make_look(args.look);
-  write_image(render::rig_sheet(look.style, args.tile), args.output,
-              args.overwrite ? Overwrite::allow : Overwrite::refuse);
-  return args.output;
+CommandResult run_batch(BatchArgs args, const GlobalArgs& global, Reporter& reporter) {
+  jobs::BatchOptions& options = args.options;
+  options.inputs.assign(args.inputs.begin(), args.inputs.end());
+  options.out_dir = args.out_dir;
+  options.model = args.model;
+  options.report = args.report;
+  options.shard = jobs::Shard::parse(args.shard);
+  options.threads = global.threads;
+  return finish_batch(options, jobs::run_batch(options, reporter.progress()), reporter);
 }
 
 }  // namespace
@@ -245,52 +155,84 @@ std::vector<Command> register_commands(CLI::App& app) {
   std::vector<Command> commands;
 
   {
-    auto args = std::make_shared<RenderArgs>();
+    auto args = std::make_shared<jobs::RenderOptions>();
     auto* cmd = app.add_subcommand("render", "render an AU track (OpenFace CSV) with its audio to an MP4");
     cmd->add_option("--track", args->track, "AU track, OpenFace CSV")->required();
     cmd->add_option("--audio", args->audio, "the speech (WAV, FLAC, OGG, MP3, M4A, MP4, ...)")->required();
     add_look_options(cmd, args->look, "512x512");
-    add_output_options(cmd, args->out, false);
-    commands.push_back({cmd, [args](const GlobalArgs& g, Reporter& r) { return run_render(*args, g, r); },
-                        [args] { return args->audio; }});
+    add_output_options(cmd, args->outputs);
+    commands.push_back({cmd,
+                        [args](const GlobalArgs& g, Reporter& r) {
+                          args->threads = g.threads;
+                          return CommandResult{jobs::run_render(*args, r.progress())};
+                        },
+                        [args] { return args->audio.string(); }});
   }
   {
-    auto args = std::make_shared<CompareArgs>();
+    auto args = std::make_shared<jobs::CompareOptions>();
     auto* cmd = app.add_subcommand("compare", "several tracks' faces side by side over their AU curves");
     cmd->add_option("--audio", args->audio, "the speech")->required();
     cmd->add_option("--track", args->tracks, "LABEL=FILE.csv, an AU track (repeat)")->type_name("LABEL=CSV");
     cmd->add_option("--model", args->models, "LABEL=MODEL, predict a track with a model (repeat; LABEL= alone for the default model)")
         ->type_name("LABEL=MODEL");
     add_look_options(cmd, args->look, "1280x720");
-    add_output_options(cmd, args->out, false);
-    commands.push_back({cmd, [args](const GlobalArgs& g, Reporter& r) { return run_compare(*args, g, r); },
-                        [args] { return args->audio; }});
+    add_output_options(cmd, args->outputs);
+    commands.push_back({cmd,
+                        [args](const GlobalArgs& g, Reporter& r) {
+                          args->threads = g.threads;
+                          return CommandResult{jobs::run_compare(*args, r.progress())};
+                        },
+                        [args] { return args->audio.string(); }});
   }
   {
-    auto args = std::make_shared<PredictArgs>();
+    auto args = std::make_shared<jobs::PredictOptions>();
     auto* cmd = app.add_subcommand("predict", "predict a per-frame AU track (OpenFace CSV) from speech");
     cmd->add_option("audio", args->audio, "the speech")->required();
     cmd->add_option("-o,--output", args->output, "the CSV to write (- for stdout)")->required();
     cmd->add_option("--model", args->model, "model file (default: the built-in model)");
     cmd->add_option("--fps", args->fps, "track frame rate")->capture_default_str();
     cmd->add_flag("-y,--overwrite", args->overwrite, "replace the output if it exists");
-    commands.push_back({cmd, [args](const GlobalArgs& g, Reporter& r) { return run_predict(*args, g, r); },
-                        [args] { return args->audio; }});
+    commands.push_back({cmd,
+                        [args](const GlobalArgs& g, Reporter& r) {
+                          args->threads = g.threads;
+                          return CommandResult{jobs::run_predict(*args, r.progress(), std::cout)};
+                        },
+                        [args] { return args->audio.string(); }});
   }
   {
     auto args = std::make_shared<MakeArgs>();
     auto* cmd = app.add_subcommand("make", "speech to talking-face MP4 in one go (predict + render)");
     cmd->add_option("inputs", args->inputs, "the speech file(s)")->required();
-    cmd->add_option("--out-dir", args->out_dir, "batch: write INPUT-NAME.mp4 for each input here");
+    cmd->add_option("--out-dir", args->out_dir, "several inputs: write INPUT-NAME.mp4 for each here (as voiceface batch does)");
     cmd->add_option("--model", args->model, "model file (default: the built-in model)");
     cmd->add_option("--save-track", args->save_track, "also write the predicted AU track (OpenFace CSV)");
     add_look_options(cmd, args->look, "512x512");
-    add_output_options(cmd, args->out, false);
+    add_output_options(cmd, args->out);
     commands.push_back({cmd, [args](const GlobalArgs& g, Reporter& r) { return run_make(*args, g, r); },
                         [args] { return args->inputs.empty() ? std::string() : args->inputs.front(); }});
   }
   {
-    auto args = std::make_shared<RigSheetArgs>();
+    auto args = std::make_shared<BatchArgs>();
+    auto* cmd = app.add_subcommand("batch", "many inputs (files, directories, manifest CSVs) to one MP4 each, resumable");
+    cmd->add_option("inputs", args->inputs, "audio files, directories (searched recursively) and manifest CSVs")->required();
+    cmd->add_option("--out-dir", args->out_dir, "where the outputs go, mirroring the inputs' paths")->required();
+    cmd->add_option("--jobs", args->options.jobs, "inputs done at once (0 = one per core)")->capture_default_str();
+    cmd->add_option("--shard", args->shard, "do only part I of N (0-based), e.g. 0/4; shards 0..N-1 cover every input once")
+        ->capture_default_str();
+    cmd->add_option("--report", args->report, "one row per input (.csv or .jsonl), appended as each finishes");
+    cmd->add_option("--model", args->model, "model file (default: the built-in model)");
+    add_look_options(cmd, args->options.look, "", "frame size WIDTHxHEIGHT (default 512x512; 1280x720 with --compare)");
+    add_encode_options(cmd, args->options.encode);
+    cmd->add_flag("--contact-sheet", args->options.contact_sheets, "also write NAME-sheet.png beside each video");
+    cmd->add_flag("--track-out", args->options.tracks, "also write NAME.csv, the AU track each video shows");
+    cmd->add_option("--compare", args->options.compare,
+                    "make side-by-side videos: LABEL=truth (the manifest's track), LABEL=model:FILE, LABEL=model: (repeat)")
+        ->type_name("LABEL=SPEC");
+    commands.push_back({cmd, [args](const GlobalArgs& g, Reporter& r) { return run_batch(*args, g, r); },
+                        [args] { return args->inputs.empty() ? std::string() : args->inputs.front(); }});
+  }
+  {
+    auto args = std::make_shared<jobs::RigSheetOptions>();
     auto* cmd = app.add_subcommand("rig-sheet", "a PNG of the face at the rig's extremes (neutral, smile, mouth open, ...)");
     cmd->add_option("--style", args->look.style, "built-in style or style file (.json)")->capture_default_str();
     cmd->add_option("--gain", args->look.gains, "per-AU gain, e.g. AU12=1.5")->type_name("AU=G");
@@ -298,7 +240,7 @@ std::vector<Command> register_commands(CLI::App& app) {
     cmd->add_option("--tile", args->tile, "size of each face in pixels")->check(CLI::Range(64, 1024))->capture_default_str();
     cmd->add_option("-o,--output", args->output, "the PNG to write")->required();
     cmd->add_flag("-y,--overwrite", args->overwrite, "replace the output if it exists");
-    commands.push_back({cmd, [args](const GlobalArgs&, Reporter&) { return run_rig_sheet(*args); },
+    commands.push_back({cmd, [args](const GlobalArgs&, Reporter&) { return CommandResult{jobs::run_rig_sheet(*args)}; },
                         [args] { return args->look.style; }});
   }
   register_training_commands(app, commands);

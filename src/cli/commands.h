@@ -1,7 +1,7 @@
 #pragma once
 // The subcommands. Each one registers its options on the CLI11 app and returns a
-// function that runs it; main() runs the one that was given and maps exceptions to
-// exit codes.
+// function that maps them onto a job (src/jobs) and runs it; main() runs the one that was
+// given and maps exceptions to exit codes.
 #include <functional>
 #include <memory>
 #include <string>
@@ -14,27 +14,36 @@
 
 namespace voiceface::cli {
 
+// Documented in docs/cli.md; tests check each.
+enum ExitCode { kDone = 0, kInternal = 1, kUsage = 2, kBadInput = 3, kCannotWrite = 4, kSomeInputsFailed = 5 };
+
 // What the user sees about a command's life: progress, the result line, the error line.
 class Reporter {
 public:
   explicit Reporter(const GlobalArgs& args);
-  ProgressSink& progress() { return *progress_; }
+  // The sink every job reports into (notes included); it also stops the job on a signal.
+  ProgressSink& progress() { return *interruptible_; }
   void started(const std::string& command, const std::string& input);
   void done(const std::string& output, double seconds);
   void failed(int exit_code, const std::string& message);
-  // A note for people (stderr), unless --quiet or JSON progress.
-  void note(const std::string& text);
 
 private:
   bool quiet_;
-  std::unique_ptr<ProgressSink> progress_;
-  JsonProgress* json_ = nullptr;  // when progress_ is JSON
+  std::unique_ptr<ProgressSink> sink_;
+  std::unique_ptr<ProgressSink> interruptible_;
+  JsonProgress* json_ = nullptr;  // when sink_ is JSON
+};
+
+// What a command did: the main output it wrote (for the "done" line) and its exit code
+// (0, or kSomeInputsFailed for a batch).
+struct CommandResult {
+  std::string output;
+  int exit_code = kDone;
 };
 
 struct Command {
   CLI::App* app = nullptr;
-  // Runs the command; returns a description of what it wrote.
-  std::function<std::string(const GlobalArgs&, Reporter&)> run;
+  std::function<CommandResult(const GlobalArgs&, Reporter&)> run;
   // The main input, for the "start" event.
   std::function<std::string()> describe_input;
 };

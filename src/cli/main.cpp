@@ -9,13 +9,7 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
-
-namespace {
-
-// Documented in docs/cli.md; tests check each.
-enum ExitCode { kDone = 0, kInternal = 1, kUsage = 2, kBadInput = 3, kCannotWrite = 4 };
-
-}  // namespace
+#include "common/interrupt.h"
 
 int main(int argc, char** argv) {
   using namespace voiceface;
@@ -44,17 +38,27 @@ int main(int argc, char** argv) {
     return code == 0 ? kDone : kUsage;
   }
 
+  // From here on SIGINT and SIGTERM stop the job at its next progress event, so that its
+  // temporary files are removed on the way out (common/interrupt.h).
+  install_interrupt_handlers();
   Reporter reporter(global);
   const auto started = std::chrono::steady_clock::now();
   try {
     for (const auto& command : commands) {
       if (!command.app->parsed()) continue;
       reporter.started(command.app->get_name(), command.describe_input());
-      const std::string output = command.run(global, reporter);
-      reporter.done(output, std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+      const CommandResult result = command.run(global, reporter);
+      if (result.exit_code != kDone) {
+        reporter.failed(result.exit_code, "some inputs failed (see the lines above, or the report)");
+        return result.exit_code;
+      }
+      reporter.done(result.output, std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
       return kDone;
     }
     return kUsage;
+  } catch (const Interrupted& e) {
+    reporter.failed(128 + e.signal(), std::string(e.what()) + ": stopped; no partial output was left");
+    return 128 + e.signal();
   } catch (const UsageError& e) {
     reporter.failed(kUsage, describe(e));
     return kUsage;

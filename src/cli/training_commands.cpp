@@ -102,19 +102,27 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
                           options.overwrite = args->overwrite;
                           options.command_line = join_command_line(*cmd);
                           options.on_epoch = [&reporter](const train::EpochRecord& e) {
+                            reporter.progress().metrics("epoch", {{"epoch", e.epoch},
+                                                                  {"train_position", e.train_position},
+                                                                  {"train_motion", e.train_motion},
+                                                                  {"val_position", e.val_position},
+                                                                  {"val_motion", e.val_motion},
+                                                                  {"score", e.score},
+                                                                  {"best", e.best ? 1.0 : 0.0},
+                                                                  {"seconds", e.seconds}});
                             char line[200];
                             std::snprintf(line, sizeof line,
                                           "epoch %d: train P %.4f M %.4f | val P %.4f M %.4f | score %.4f%s | %.1f s",
                                           e.epoch, e.train_position, e.train_motion, e.val_position, e.val_motion,
                                           e.score, e.best ? " (best)" : "", e.seconds);
-                            reporter.note(line);
+                            reporter.progress().note(line);
                           };
                           const train::TrainResult result = train::train_model(options, reporter.progress());
                           char summary[200];
                           std::snprintf(summary, sizeof summary, "best epoch %d (score %.4f), %.1f s per epoch",
                                         result.best_epoch, result.best_score, result.seconds_per_epoch);
-                          reporter.note(summary);
-                          return result.model_path.string();
+                          reporter.progress().note(summary);
+                          return CommandResult{result.model_path.string()};
                         },
                         [args] { return args->data; }});
   }
@@ -142,7 +150,7 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
                           options.threads = global.threads;
                           const train::EvaluationReport report = train::run_evaluation(options, reporter.progress());
                           std::cout << train::format_table(report) << std::flush;  // the data: stdout
-                          return args->csv.empty() ? args->json : args->csv;
+                          return CommandResult{args->csv.empty() ? args->json : args->csv};
                         },
                         [args] { return args->data; }});
   }

@@ -1,11 +1,24 @@
 #include "pipeline/track_source.h"
 
 #include "common/error.h"
+#include "model/model_file.h"
 #include "model/predictor.h"
 #include "track/openface_csv.h"
 #include "track/retime.h"
 
 namespace voiceface {
+
+std::shared_ptr<const model::Model> load_model_or_default(const std::filesystem::path& path) {
+  auto model = std::make_shared<model::Model>(path.empty() ? model::load_default_model() : model::load_model(path));
+  // Predictors switch a network to evaluation mode and back; one that is in it already
+  // stays in it, so threads sharing the model never see another's mode change.
+  model->network->eval();
+  return model;
+}
+
+std::string model_label(const std::filesystem::path& path) {
+  return path.empty() ? std::string("voiceface") : path.stem().string();
+}
 
 CsvTrackSource::CsvTrackSource(std::string label, std::filesystem::path path)
     : label_(std::move(label)), path_(std::move(path)) {}

@@ -10,10 +10,22 @@
 #include "audio/audio_clip.h"
 #include "common/frame_rate.h"
 #include "common/progress.h"
-#include "model/model_file.h"
 #include "track/au_track.h"
 
+// The model is only held here, never looked into: its definition (and libtorch with it)
+// stays inside src/model and the sources that predict.
+namespace voiceface::model {
+struct Model;
+}
+
 namespace voiceface {
+
+// The model file at `path`, or the built-in model when `path` is empty, ready to be
+// shared by several threads predicting at once (in evaluation mode). InputError when the
+// file is missing or not a valid model.
+std::shared_ptr<const model::Model> load_model_or_default(const std::filesystem::path& path);
+// How a model is named in captions and tracks: its file's stem, "voiceface" for the built-in.
+std::string model_label(const std::filesystem::path& path);
 
 class TrackSource {
 public:

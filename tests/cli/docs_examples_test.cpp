@@ -1,4 +1,4 @@
-// docs/cli.md cannot rot: every `build/voiceface render|compare|rig-sheet ...` command in
+// docs/cli.md cannot rot: every `build/voiceface render|compare|rig-sheet|batch ...` command in
 // its ```sh blocks is run as written (inputs relative to the repository root, outputs
 // moved into a scratch directory) and must succeed and write what it names. Examples of
 // the commands that need a trained model (make, predict, train, evaluate) are left to the
@@ -63,8 +63,8 @@ bool is_repository_path(const std::string& text) {
 TEST(DocsExamples, EveryCliExampleRunsAsWritten) {
   const auto commands = documented_commands(source_dir() / "docs" / "cli.md");
   const std::set<std::string> output_options{"-o", "--output", "--png-dir", "--contact-sheet", "--csv",
-                                             "--json", "--log", "--save-track", "--out-dir"};
-  const std::set<std::string> runnable{"render", "compare", "rig-sheet"};
+                                             "--json", "--log", "--save-track", "--out-dir", "--report"};
+  const std::set<std::string> runnable{"render", "compare", "rig-sheet", "batch"};
   int ran = 0;
   for (const auto& words : commands) {
     ASSERT_EQ(words.at(0), "build/voiceface") << "docs/cli.md shows a command that is not voiceface: " << words[0];

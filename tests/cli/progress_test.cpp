@@ -1,5 +1,6 @@
 // What a script sees on stderr: --progress=json gives one JSON object per line (start,
-// progress, done; error on a failure), --quiet gives nothing on success.
+// progress, notes, training metrics, done; error on a failure), --quiet gives nothing on
+// success.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -115,6 +116,31 @@ TEST_F(Progress, QuietPrintsNothingOnSuccessButStillTheError) {
   const RunResult refused = run_voiceface(again);
   EXPECT_EQ(refused.exit_code, 4);
   EXPECT_NE(refused.err.find(out.string() + ": already exists"), std::string::npos) << refused.err;
+}
+
+TEST_F(Progress, JsonCarriesEveryTrainingEpochAsMetricsAndNotes) {
+  // Two epochs on actor 1's two takes, validated on actor 17's: a few seconds.
+  const std::vector<std::string> args{"--progress=json", "--threads", "1", "train", "--data", ravdess_dir().string(),
+                                      "--arch", "cnn", "--aus", "AU06,AU12", "--epochs", "2", "--train-actors", "1",
+                                      "--val-actors", "17", "-o", (out_ / "m.vfm").string()};
+  const RunResult run = run_voiceface(args);
+  ASSERT_EQ(run.exit_code, 0) << show(args, run);
+  std::vector<json> epochs;
+  int notes = 0;
+  for (const json& event : json_lines(run.err)) {
+    if (event["event"] == "metrics") epochs.push_back(event);
+    if (event["event"] == "note") ++notes;
+  }
+  ASSERT_EQ(epochs.size(), 2u) << run.err;
+  for (int e = 0; e < 2; ++e) {
+    EXPECT_EQ(epochs[e]["name"], "epoch");
+    const json& values = epochs[e]["values"];
+    EXPECT_EQ(values["epoch"], e + 1);
+    for (const char* key : {"train_position", "train_motion", "val_position", "val_motion", "score", "seconds"})
+      EXPECT_GT(values[key].get<double>(), 0.0) << key;
+  }
+  EXPECT_EQ(notes, 3);  // a line per epoch and the summary, for people reading the log
+  EXPECT_EQ(json_lines(run.err).back()["event"], "done");
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "support/test_support.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -87,8 +88,9 @@ std::string slurp(const fs::path& p) {
 }
 }  // namespace
 
-RunResult run_program(const std::string& program, const std::vector<std::string>& args) {
-  ScratchDir io;
+namespace {
+// Starts `program` with stdin from /dev/null and stdout, stderr into files in `io`.
+pid_t spawn(const std::string& program, const std::vector<std::string>& args, const ScratchDir& io) {
   const fs::path out_file = io / "stdout", err_file = io / "stderr";
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -103,13 +105,39 @@ RunResult run_program(const std::string& program, const std::vector<std::string>
   const int rc = posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw std::runtime_error("cannot start " + program);
+  return pid;
+}
+
+RunResult reap(pid_t pid, const ScratchDir& io) {
   int status = 0;
   waitpid(pid, &status, 0);
   RunResult result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  result.out = slurp(out_file);
-  result.err = slurp(err_file);
+  result.out = slurp(io / "stdout");
+  result.err = slurp(io / "stderr");
   return result;
+}
+}  // namespace
+
+RunResult run_program(const std::string& program, const std::vector<std::string>& args) {
+  ScratchDir io;
+  return reap(spawn(program, args, io), io);
+}
+
+BackgroundRun::BackgroundRun(const std::vector<std::string>& args)
+    : pid_(spawn((binary_dir() / "voiceface").string(), args, io_)) {}
+
+BackgroundRun::~BackgroundRun() {
+  if (reaped_) return;
+  ::kill(pid_, SIGKILL);
+  reap(pid_, io_);
+}
+
+void BackgroundRun::signal(int signal_number) const { ::kill(pid_, signal_number); }
+
+RunResult BackgroundRun::wait() {
+  reaped_ = true;
+  return reap(pid_, io_);
 }
 
 RunResult run_voiceface(const std::vector<std::string>& args) {

@@ -73,4 +73,22 @@ RunResult run_voiceface(const std::vector<std::string>& args);
 // Runs any program found on PATH.
 RunResult run_program(const std::string& program, const std::vector<std::string>& args);
 
+// The built voiceface executable started in the background, for tests that signal it
+// mid-run. The destructor kills and reaps it if the test did not wait for it.
+class BackgroundRun {
+public:
+  explicit BackgroundRun(const std::vector<std::string>& args);
+  ~BackgroundRun();
+  BackgroundRun(const BackgroundRun&) = delete;
+  BackgroundRun& operator=(const BackgroundRun&) = delete;
+  void signal(int signal_number) const;
+  // Waits for it to end; exit code 128 + N when signal N ended it.
+  RunResult wait();
+
+private:
+  ScratchDir io_;
+  int pid_ = -1;
+  bool reaped_ = false;
+};
+
 }  // namespace voiceface::testing

@@ -1,4 +1,4 @@
-#include "cli/options.h"
+#include "jobs/look.h"
 
 #include <cstdio>
 
@@ -6,7 +6,7 @@
 #include "pipeline/image_io.h"
 #include "render/style_file.h"
 
-namespace voiceface::cli {
+namespace voiceface::jobs {
 
 cv::Size parse_size(const std::string& text) {
   int width = 0, height = 0;
@@ -24,32 +24,32 @@ namespace {
 bool looks_like_colour(const std::string& text) { return !text.empty() && text[0] == '#'; }
 }  // namespace
 
-FaceLook make_look(const LookArgs& args) {
+FaceLook make_look(const LookSpec& spec) {
   FaceLook look;
-  const std::filesystem::path style_path(args.style);
+  const std::filesystem::path style_path(spec.style);
   look.style = style_path.extension() == ".json" ? render::load_style_file(style_path)
-                                                 : render::builtin_style(args.style);
-  look.gains = render::parse_gains(args.gains);
-  look.blink_seed = args.seed;
-  if (looks_like_colour(args.background))
-    look.style.background = render::parse_colour(args.background);
-  else if (!args.background.empty())
-    look.background = read_image_bgr(args.background);
+                                                 : render::builtin_style(spec.style);
+  look.gains = render::parse_gains(spec.gains);
+  look.blink_seed = spec.seed;
+  if (looks_like_colour(spec.background))
+    look.style.background = render::parse_colour(spec.background);
+  else if (!spec.background.empty())
+    look.background = read_image_bgr(spec.background);
   return look;
 }
 
-OutputOptions make_outputs(const OutputArgs& args, int threads) {
+OutputOptions make_outputs(const OutputSpec& spec, int threads) {
   OutputOptions out;
-  if (!args.video.empty()) out.video = args.video;
-  if (!args.png_dir.empty()) out.png_dir = args.png_dir;
-  if (!args.contact_sheet.empty()) out.contact_sheet = args.contact_sheet;
-  out.overwrite = args.overwrite ? Overwrite::allow : Overwrite::refuse;
-  if (args.crf < 0 || args.crf > 51) throw UsageError("--crf must be 0-51");
-  out.crf = args.crf;
-  out.preset = args.preset;
+  if (!spec.video.empty()) out.video = spec.video;
+  if (!spec.png_dir.empty()) out.png_dir = spec.png_dir;
+  if (!spec.contact_sheet.empty()) out.contact_sheet = spec.contact_sheet;
+  out.overwrite = spec.overwrite ? Overwrite::allow : Overwrite::refuse;
+  if (spec.crf < 0 || spec.crf > 51) throw UsageError("--crf must be 0-51");
+  out.crf = spec.crf;
+  out.preset = spec.preset;
   out.threads = threads;
   if (!out.has_any()) throw UsageError("nothing to write: give -o FILE.mp4, --png-dir DIR or --contact-sheet FILE.png");
   return out;
 }
 
-}  // namespace voiceface::cli
+}  // namespace voiceface::jobs
