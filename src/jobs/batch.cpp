@@ -433,13 +433,13 @@ private:
     if (options_.contact_sheets) spec.contact_sheet = beside(item.output, "-sheet.png");
     const OutputOptions outputs = make_outputs(spec, threads_);
     const fs::path track_file = options_.tracks ? beside(item.output, ".csv") : fs::path();
+    // Decoded first, so that an input that is not audio leaves no empty directory behind.
+    const AudioClip audio = decode_audio(item.audio);
+    outcome.audio_seconds = audio.duration_seconds();
     ensure_writable_directory(item.output.parent_path(), true);
     std::vector<PlannedOutput> planned = planned_outputs(outputs);
     if (!track_file.empty()) planned.push_back({track_file, false});
     check_outputs(planned, outputs.overwrite);
-
-    const AudioClip audio = decode_audio(item.audio);
-    outcome.audio_seconds = audio.duration_seconds();
     const std::int64_t frames = rate_.frames_covering(audio.duration_seconds());
     if (comparison_.empty()) {
       const AuTrack track =

@@ -130,8 +130,10 @@ TEST_F(Batch, DoesEveryGoodInputReportsTheBadOnesAndExitsFive) {
   const auto args = batch_args(*tree_, out, {"--jobs", "2", "--report", report.string()});
   const RunResult run = run_voiceface(args);
   EXPECT_EQ(run.exit_code, 5) << show(args, run);
-  // Outputs mirror the inputs' paths; the bad inputs and the non-inputs write nothing.
+  // Outputs mirror the inputs' paths; the bad inputs and the non-inputs write nothing,
+  // not even a directory.
   EXPECT_EQ(files_below(out), tree_->good);
+  EXPECT_FALSE(fs::exists(out / "bad"));
   for (const std::string& name : tree_->good) {
     SCOPED_TRACE(name);
     const Mp4Info info = probe_mp4(out / name);
