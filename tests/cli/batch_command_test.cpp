@@ -13,6 +13,8 @@
 #include <sstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/cli_support.h"
 
 namespace voiceface::testing {
@@ -276,6 +278,54 @@ TEST_F(Batch, ManifestRowsWithOutputsTracksAndStylesStayInsideTheOutputDirectory
   EXPECT_NE(escape.err.find("line 2"), std::string::npos) << escape.err;
   EXPECT_FALSE(fs::exists(dir / "evil.mp4"));
   EXPECT_FALSE(fs::exists(dir / "out2"));
+}
+
+TEST_F(Batch, CompareMakesEveryRowASideBySideOfTruthAndModelWithAJsonlReport) {
+  ScratchDir dir;
+  const RavdessTake a = shortest_take(), b = second_shortest_take();
+  write_text(dir / "validation.csv", "audio,track\n" + a.audio.string() + "," + a.labels.string() + "\n" +
+                                         b.audio.string() + "," + b.labels.string() + "\n" +
+                                         (tree_->in / "en/us.wav").string() + ",\n");
+  const fs::path out = dir / "out", report = dir / "report.jsonl";
+  const std::vector<std::string> args{"batch", (dir / "validation.csv").string(), "--out-dir", out.string(),
+                                      "--compare", "OpenFace=truth", "--compare", "Ours=model:", "--report",
+                                      report.string(), "--size", "640x360"};
+  const RunResult run = run_voiceface(args);
+  EXPECT_EQ(run.exit_code, 5) << show(args, run);  // the TTS row has no track to compare with
+  const std::set<std::string> expected{fs::path(a.audio).replace_extension(".mp4").filename().string(),
+                                       fs::path(b.audio).replace_extension(".mp4").filename().string()};
+  EXPECT_EQ(files_below(out), expected);
+  for (const std::string& name : expected) {
+    const Mp4Info info = probe_mp4(out / name);
+    ASSERT_TRUE(info.video()) << name;
+    EXPECT_EQ(info.video()->width, 640);
+    EXPECT_EQ(info.video()->height, 360);
+  }
+  std::ifstream lines(report);
+  std::map<std::string, int> statuses;
+  for (std::string line; std::getline(lines, line);) {
+    const nlohmann::json row = nlohmann::json::parse(line);
+    for (const char* key : {"input", "output", "status", "audio_seconds", "wall_seconds", "error"})
+      EXPECT_TRUE(row.contains(key)) << line;
+    ++statuses[row["status"].get<std::string>()];
+    if (row["status"] == "failed") {
+      EXPECT_NE(row["error"].get<std::string>().find("'track' column"), std::string::npos) << line;
+    }
+  }
+  EXPECT_EQ(statuses, (std::map<std::string, int>{{"done", 2}, {"failed", 1}}));
+  const RunResult bad = run_voiceface({"batch", (dir / "validation.csv").string(), "--out-dir", out.string(),
+                                       "--compare", "X=magic"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+}
+
+TEST_F(Batch, AnOutputDirectoryThatCannotBeMadeIsExitFourBeforeAnyWork) {
+  ScratchDir dir;
+  write_text(dir / "taken", "a file where the directory should go");
+  const std::vector<std::string> args{"batch", (tree_->in / "en").string(), "--out-dir", (dir / "taken").string()};
+  const RunResult run = run_voiceface(args);
+  EXPECT_EQ(run.exit_code, 4) << show(args, run);
+  EXPECT_NE(run.err.find((dir / "taken").string() + ": "), std::string::npos) << run.err;
+  EXPECT_EQ(read_bytes(dir / "taken"), "a file where the directory should go");
 }
 
 TEST_F(Batch, MakeWithSeveralInputsIsTheSameBatch) {
