@@ -6,7 +6,7 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
-#include "model/network.h"
+#include "model/model_spec.h"
 #include "train/dataset.h"
 #include "train/evaluate.h"
 #include "train/trainer.h"

@@ -24,30 +24,9 @@
 #include <torch/torch.h>
 
 #include "features/autocorrelation.h"
+#include "model/model_spec.h"
 
 namespace voiceface::model {
-
-enum class Architecture {
-  cnn,        // Karras: formant convs + articulation convs along time + FC 256-150-AUs
-  lstm,       // LSTM(K -> 256) over the window's frames, last step, FC 256-128-AUs
-  cnn_lstm,   // the paper's proposal: formant convs, 1x1 convs to 1 channel, LSTM(1 -> 256),
-              // last step, FC 256-128-AUs
-  cnn_bilstm,  // ours: narrow formant convs, 1x1 to 32 channels, bidirectional LSTM(32 -> 2x128)
-               // read at the window's centre, FC 256-128-AUs (see network.cpp for why)
-  cnn_bilstm_seq  // ours: the same frame stage, then a temporal conv and a 2-layer BiLSTM over
-                  // the WHOLE utterance with an output per audio frame (a sequence network)
-};
-// "cnn", "lstm", "cnn-lstm", "cnn-bilstm", "cnn-bilstm-seq".
-std::string to_string(Architecture arch);
-// Inverse of to_string; throws UsageError naming the accepted values.
-Architecture parse_architecture(const std::string& name);
-std::vector<Architecture> all_architectures();
-
-struct ModelSpec {
-  Architecture arch = Architecture::cnn_lstm;
-  features::FeatureConfig features;
-  std::vector<std::string> aus;  // output order, e.g. {"AU06", "AU12", "AU25", "AU26"}
-};
 
 // A network maps windows [B, 1, T, K] to normalized AU values [B, n_aus].
 struct AuNetworkImpl : torch::nn::Module {

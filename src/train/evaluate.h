@@ -21,10 +21,13 @@
 
 #include "common/atomic_output.h"
 #include "common/progress.h"
-#include "model/model_file.h"
 #include "track/au_track.h"
 #include "train/dataset.h"
 #include "train/metrics.h"
+
+namespace voiceface::model {
+struct Model;
+}
 
 namespace voiceface::train {
 

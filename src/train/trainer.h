@@ -29,8 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/progress.h"
-#include "model/model_file.h"
-#include "model/network.h"
+#include "model/model_spec.h"
 #include "train/dataset.h"
 
 namespace voiceface::train {
