@@ -1,5 +1,7 @@
 #include "jobs/batch.h"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -43,6 +45,13 @@ bool Shard::contains(const std::string& output_name) const {
     hash ^= c;
     hash *= 1099511628211ull;
   }
+  // FNV's low bits follow the low bits of the last bytes (names that differ in a digit
+  // land in the same shard of two); MurmurHash3's finalizer spreads every bit first.
+  hash ^= hash >> 33;
+  hash *= 0xff51afd7ed558ccdull;
+  hash ^= hash >> 33;
+  hash *= 0xc4ceb9fe1a85ec53ull;
+  hash ^= hash >> 33;
   return static_cast<int>(hash % static_cast<std::uint64_t>(count)) == index;
 }
 
@@ -476,7 +485,13 @@ private:
   std::map<fs::path, std::shared_ptr<const model::Model>> models_;
 };
 
-int cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+// The cores this process may run on (its CPU affinity: what Slurm, taskset or a container
+// gives it), not every core of the machine.
+int cores() {
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof allowed, &allowed) == 0) return std::max(1, CPU_COUNT(&allowed));
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 }  // namespace
 

@@ -13,12 +13,12 @@
 //    a UsageError, and so are two inputs that would write the same output (both named),
 //    all before any work starts.
 //  - `--shard I/N` keeps the inputs whose output name (relative to OUT) hashes to I
-//    (FNV-1a 64, mod N): the same partition whatever the order of listing, and adding an
-//    input moves no other input between shards.
+//    (FNV-1a 64 through MurmurHash3's finalizer, mod N): the same partition whatever the
+//    order of listing, and adding an input moves no other input between shards.
 //  - A bounded pool of `jobs` workers shares one loaded model; each holds one input's
 //    audio, track and frames at a time, so memory does not grow with the number of inputs.
-//    The CPU budget (`threads`, 0 = all cores) is split between them for prediction and
-//    encoding.
+//    The CPU budget (`threads`, 0 = the cores this process may use) is split between them
+//    for prediction and encoding.
 //  - An output that exists is skipped (`overwrite` redoes it); a finished output is
 //    complete by construction (AtomicOutput), and the temporary files of this batch's
 //    outputs that a killed run left behind are removed first.

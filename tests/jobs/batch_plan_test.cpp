@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <set>
 
 #include "common/error.h"
@@ -19,6 +20,11 @@ std::vector<std::string> names(const std::vector<BatchItem>& items) {
   std::vector<std::string> out;
   for (const BatchItem& item : items) out.push_back(item.name);
   return out;
+}
+
+// The name a file found in its actor directory gets: "Actor_NN/03-....mp4".
+std::string output_name_for_test(const fs::path& audio) {
+  return (audio.parent_path().filename() / audio.filename()).replace_extension(".mp4").generic_string();
 }
 
 BatchOptions options_for(std::vector<fs::path> inputs, const fs::path& out) {
@@ -63,10 +69,22 @@ TEST(BatchPlan, ShardsPartitionByOutputNameWhateverTheOrderAndAddingMovesNothing
     }
   }
   EXPECT_EQ(shard_of.size(), files.size());
-  // Every shard gets some of 40 inputs.
-  std::set<int> used;
-  for (const auto& [name, s] : shard_of) used.insert(s);
-  EXPECT_EQ(used.size(), 4u);
+  // Roughly even: names that differ only in a digit or two spread over every shard.
+  std::map<int, int> per_shard;
+  for (const auto& [name, s] : shard_of) ++per_shard[s];
+  ASSERT_EQ(per_shard.size(), 4u);
+  for (const auto& [s, count] : per_shard) {
+    EXPECT_GE(count, 5) << "shard " << s;
+    EXPECT_LE(count, 15) << "shard " << s;
+  }
+  // The fixture's RAVDESS names (alike but for a few digits) split over two shards too.
+  std::map<int, int> halves;
+  for (const auto& take : voiceface::testing::ravdess_takes()) {
+    const std::string name = output_name_for_test(take.audio);
+    ++halves[Shard::parse("0/2").contains(name) ? 0 : 1];
+  }
+  EXPECT_GE(halves[0], 6);
+  EXPECT_GE(halves[1], 6);
   // Another order and ten more inputs: every old input keeps its shard.
   std::vector<fs::path> more(files.rbegin(), files.rend());
   for (int i = 40; i < 50; ++i) more.push_back(dir / ("take-" + std::to_string(i) + ".wav"));
