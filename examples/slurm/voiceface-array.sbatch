@@ -7,7 +7,8 @@
 # INPUT is an audio file, a directory (searched recursively) or a manifest CSV; OUT_DIR
 # receives the MP4s (mirroring INPUT's layout) and this task's report, OUT_DIR/report-I.csv.
 # The batch options are `voiceface batch`'s (--model, --style, --size, --overwrite, ...);
-# --shard and --report are set here, --jobs defaults to the task's CPUs.
+# --shard and --report are set here; --jobs (inputs at once) and --threads (CPU threads
+# for all of them) default to the task's CPUs.
 #
 # The program is $VOICEFACE if set (sbatch passes the submitting shell's environment on),
 # else `voiceface` from PATH. The task exits with voiceface's exit code: 0 every input
@@ -61,18 +62,19 @@ else
   fi
 fi
 
-jobs=${SLURM_CPUS_PER_TASK:-1}
-own_jobs=
+# The task's CPUs, not the node's: voiceface would otherwise take every core it sees.
+cpus=${SLURM_CPUS_PER_TASK:-1}
+jobs_option=(--jobs "$cpus")
+threads_option=(--threads "$cpus")
 for arg in "$@"; do
   case $arg in
     --shard|--shard=*|--report|--report=*)
       echo "$me: $arg is set by this script (shard $task/$shards, report $out_dir/report-$task.csv)" >&2
       exit 2 ;;
-    --jobs|--jobs=*) own_jobs=1 ;;
+    --jobs|--jobs=*) jobs_option=() ;;
+    --threads|--threads=*) threads_option=() ;;
   esac
 done
-jobs_option=(--jobs "$jobs")
-[ -n "$own_jobs" ] && jobs_option=()
 
 program=${VOICEFACE:-voiceface}
 if ! command -v "$program" >/dev/null 2>&1; then
@@ -80,13 +82,12 @@ if ! command -v "$program" >/dev/null 2>&1; then
   exit 2
 fi
 
-# --jobs renders that many inputs at once; one math thread each keeps them to the CPUs
-# the task was given.
+# OpenMP (the BLAS under the model) would start a thread per core of the node in every
+# worker; voiceface's --threads share out the task's CPUs instead.
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 
-echo "$me: job ${SLURM_ARRAY_JOB_ID:-?} task $task: shard $task/$shards on $(hostname -s)," \
-     "${jobs_option[*]:-own --jobs}"
-"$program" batch "$input" --out-dir "$out_dir" --shard "$task/$shards" \
+echo "$me: job ${SLURM_ARRAY_JOB_ID:-?} task $task: shard $task/$shards on $(hostname -s), $cpus CPUs"
+"$program" "${threads_option[@]}" batch "$input" --out-dir "$out_dir" --shard "$task/$shards" \
   --report "$out_dir/report-$task.csv" "${jobs_option[@]}" "$@"
 status=$?
 case $status in
