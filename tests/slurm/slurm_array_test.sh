@@ -5,7 +5,8 @@
 #   - every input's MP4 exists exactly once, mirrored under OUT_DIR, with H.264 + AAC;
 #   - the two tasks' reports together have one row per input, each `done`;
 #   - no hidden temporary file (.NAME.*.part*) is left;
-#   - resubmitting the same array renders nothing (every row `skipped`, no output changed);
+#   - resubmitting the same array renders nothing: the reports gain one `skipped` row per
+#     input after the first run's rows, and no output changes;
 #   - a failing input comes back through Slurm as exit code 5, and its report row says so;
 #   - the script refuses, with exit 2, to run without its arguments or outside an array.
 # Where Slurm cannot be brought up, the test prints why (the daemons' logs) and fails.
@@ -224,15 +225,16 @@ submit() {
   done
 }
 
-# report_rows OUT_DIR INPUT_BASE: the rows of OUT_DIR/report-0.csv and report-1.csv as
-# "INPUT OUTPUT STATUS ERROR", INPUT relative to INPUT_BASE and OUTPUT to OUT_DIR; the
-# columns are found by name in each header. Paths here have no commas or quotes; the error
-# is the last column and may have both.
+# report_rows OUT_DIR INPUT_BASE [SKIP0 SKIP1]: the rows of OUT_DIR/report-0.csv and
+# report-1.csv as "INPUT OUTPUT STATUS ERROR", INPUT relative to INPUT_BASE and OUTPUT to
+# OUT_DIR, leaving out the first SKIPn rows of report-n (a report is appended to, run
+# after run). The columns are found by name in the header. Paths here have no commas or
+# quotes; the error is the last column and may have both.
 report_rows() {
-  local out=$1 base=$2 task
+  local out=$1 base=$2 skip=(${3:-0} ${4:-0}) task
   for task in 0 1; do
     [ -f "$out/report-$task.csv" ] || fail "array task $task wrote no $out/report-$task.csv"
-    awk -v out="$out/" -v base="$base/" -F, '
+    awk -v out="$out/" -v base="$base/" -v skip="${skip[$task]}" -F, '
       function unquote(s) { gsub(/^"|"$/, "", s); return s }
       function rel(s, prefix) { return index(s, prefix) == 1 ? substr(s, length(prefix) + 1) : s }
       NR == 1 {
@@ -242,7 +244,7 @@ report_rows() {
         }
         next
       }
-      {
+      FNR - 1 > skip {
         error = $(col["error"])
         for (i = col["error"] + 1; i <= NF; i++) error = error "," $i
         print rel(unquote($(col["input"])), base), rel(unquote($(col["output"])), out),
@@ -287,10 +289,21 @@ echo "$me: job $job_id rendered $n inputs in 2 array tasks"
 
 # ---- 5. Resubmitted: nothing to do, nothing touched ---------------------------------
 before=$(snapshot "$out")
+first_rows=()
+for task in 0 1; do
+  cp "$out/report-$task.csv" "$tmp/first-report-$task.csv"
+  first_rows+=($(( $(wc -l < "$out/report-$task.csv") - 1 )))
+done
 submit "$out" "$manifest" --size 256x256
 [ "$job_rc" -eq 0 ] || fail "the resubmitted array job exited with $job_rc, expected 0"
-rows=$(report_rows "$out" "$corpus")
-[ "$(wc -l <<<"$rows")" -eq "$n" ] || fail "the new reports have $(wc -l <<<"$rows") rows for $n inputs: $rows"
+for task in 0 1; do  # the first run's rows stay, the new run's follow
+  cmp -s -n "$(stat -c %s "$tmp/first-report-$task.csv")" "$tmp/first-report-$task.csv" "$out/report-$task.csv" ||
+    fail "the resubmission did not keep the first run's rows of report-$task.csv"
+done
+rows=$(report_rows "$out" "$corpus" "${first_rows[@]}")
+[ "$(wc -l <<<"$rows")" -eq "$n" ] || fail "the new rows of the reports are $(wc -l <<<"$rows") for $n inputs: $rows"
+[ "$(awk '{ print $2 }' <<<"$rows" | sort)" = "$expected_outputs" ] ||
+  fail "the new rows are not one per output: $rows"
 awk '$3 != "skipped" { bad = 1 } END { exit bad }' <<<"$rows" ||
   fail "the resubmission did not skip every input: $rows"
 after=$(snapshot "$out")
