@@ -31,6 +31,7 @@ for var in $(compgen -v SLURM_); do unset "$var"; done
 tmp=$(mktemp -d /tmp/voiceface-slurm.XXXXXX)
 chmod 700 "$tmp"
 daemon_pids=()
+sbatch_pid=
 
 show_logs() {
   local log
@@ -49,6 +50,7 @@ fail() {
 
 cleanup() {
   local pid
+  [ -n "$sbatch_pid" ] && kill -TERM "$sbatch_pid" 2>/dev/null
   # Jobs first, through our own controller, so that no task outlives the daemons.
   if [ ${#daemon_pids[@]} -gt 0 ] && [ -n "${SLURM_CONF:-}" ]; then
     scancel --quiet --partition=debug 2>/dev/null
@@ -210,9 +212,15 @@ echo "$me: Slurm is up: node $node, $cpus CPUs, partition debug"
 submit() {
   local out=$1 input=$2 submitted
   shift 2
-  submitted=$(cd "$tmp/jobs" && timeout 300 sbatch --wait --array=0-1 --cpus-per-task=1 \
-    --export=ALL,VOICEFACE="$voiceface" "$array_script" "$input" "$out" "$@")
+  # In the background, so that a signal to this script is handled at once (a foreground
+  # command would hold it back until sbatch returns).
+  (cd "$tmp/jobs" && exec timeout 300 sbatch --wait --array=0-1 --cpus-per-task=1 \
+    --export=ALL,VOICEFACE="$voiceface" "$array_script" "$input" "$out" "$@") >"$tmp/sbatch.out" 2>&1 &
+  sbatch_pid=$!
+  wait "$sbatch_pid"
   job_rc=$?
+  sbatch_pid=
+  submitted=$(cat "$tmp/sbatch.out")
   [ "$job_rc" -eq 124 ] && fail "the array job did not finish within 300 s"
   job_id=$(sed -n 's/^Submitted batch job \([0-9]*\)$/\1/p' <<<"$submitted")
   [ -n "$job_id" ] || fail "sbatch did not submit: $submitted"
