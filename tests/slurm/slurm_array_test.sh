@@ -42,8 +42,10 @@ show_logs() {
   done
 }
 
+elapsed() { awk -v s="$started" -v e="$(date +%s.%N)" 'BEGIN { printf "%.1f s", e - s }'; }
+
 fail() {
-  echo "$me: FAIL: $*" >&2
+  echo "$me: FAIL after $(elapsed): $*" >&2
   show_logs >&2
   exit 1
 }
@@ -338,4 +340,4 @@ grep -q "some inputs failed" "$tmp/jobs/voiceface-${job_id}"_*.out ||
   fail "no task log says that some inputs failed"
 echo "$me: job $job_id exited 5 for its failing input, named in its report"
 
-echo "$me: PASS in $(awk -v s="$started" -v e="$(date +%s.%N)" 'BEGIN { printf "%.1f", e - s }') s"
+echo "$me: PASS in $(elapsed)"
