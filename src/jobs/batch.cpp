@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "audio/decode.h"
+#include "common/csv.h"
 #include "common/error.h"
 #include "common/interrupt.h"
 #include "pipeline/render_job.h"
@@ -101,36 +102,6 @@ bool stays_inside(const fs::path& relative) {
   return !normal.empty() && *normal.begin() != ".." && normal != ".";
 }
 
-// A CSV line split into fields; double quotes quote, "" inside them is a quote.
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> fields(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        fields.back() += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        fields.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.emplace_back();
-    } else if (c != '\r') {
-      fields.back() += c;
-    }
-  }
-  for (auto& f : fields) {
-    const auto first = f.find_first_not_of(" \t"), last = f.find_last_not_of(" \t");
-    f = first == std::string::npos ? std::string() : f.substr(first, last - first + 1);
-  }
-  return fields;
-}
-
 std::vector<std::string> split_gains(const std::string& cell) {
   std::vector<std::string> gains;
   std::string token;
@@ -148,24 +119,15 @@ std::vector<std::string> split_gains(const std::string& cell) {
 void read_manifest(const fs::path& manifest, std::vector<BatchItem>& items) {
   std::ifstream in(manifest, std::ios::binary);
   if (!in) throw UsageError(file_message(manifest.string(), "cannot read the manifest"));
-  std::string line;
-  if (!std::getline(in, line)) throw UsageError(file_message(manifest.string(), "empty manifest (want a header row with an 'audio' column)"));
-  if (line.rfind("\xef\xbb\xbf", 0) == 0) line.erase(0, 3);  // a spreadsheet's byte-order mark
-  const std::vector<std::string> header = split_csv_line(line);
-  std::map<std::string, std::size_t> column;
-  for (std::size_t i = 0; i < header.size(); ++i) column[lower(header[i])] = i;
-  if (!column.count("audio"))
+  CsvReader csv(in);
+  if (!csv.has_header()) throw UsageError(file_message(manifest.string(), "empty manifest (want a header row with an 'audio' column)"));
+  if (!csv.has_column("audio"))
     throw UsageError(file_message(manifest.string(), "line 1: no 'audio' column (columns: audio, output, style, gain, model, track)"));
   const fs::path base = manifest.parent_path();
   const auto path_in_manifest = [&](const std::string& text) { return text.empty() ? fs::path() : (base / text).lexically_normal(); };
-  for (long number = 2; std::getline(in, line); ++number) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> fields = split_csv_line(line);
-    const auto field = [&](const char* name) {
-      const auto it = column.find(name);
-      return it != column.end() && it->second < fields.size() ? fields[it->second] : std::string();
-    };
-    const std::string where = "line " + std::to_string(number) + ": ";
+  while (csv.next()) {
+    const auto field = [&](const char* name) { return csv.field(name); };
+    const std::string where = "line " + std::to_string(csv.line()) + ": ";
     const std::string audio = field("audio");
     if (audio.empty()) throw UsageError(file_message(manifest.string(), where + "no audio file named"));
     BatchItem item;
@@ -264,13 +226,6 @@ std::string BatchSummary::text() const {
 // ---------------------------------------------------------------- the report
 
 namespace {
-
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (const char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
-}
 
 // One row per finished input, written as it finishes: a killed batch leaves a valid
 // report of what it finished. An existing report is appended to (a resumed batch adds
