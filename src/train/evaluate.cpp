@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "features/autocorrelation.h"
+#include "features/loudness.h"
 #include "model/predictor.h"
 
 namespace voiceface::train {
@@ -53,24 +54,7 @@ std::vector<int> recorded_training_actors(const model::Model& model) {
 bool is_mouth_opening_au(const std::string& au) { return au == "AU25" || au == "AU26" || au == "AU27"; }
 
 std::vector<float> loudness_envelope(const Take& take) {
-  const std::vector<float>& samples = take.signal.samples;
-  const double gain = features::volume_normalization_gain(samples, take.features.config);
-  const double rate = AnalysisSignal::kSampleRate;
-  const auto length = std::max<std::int64_t>(1, std::llround(rate / take.labels.rate().fps()));
-  // Prefix sums of squares make every frame's window O(1).
-  std::vector<double> prefix(samples.size() + 1, 0.0);
-  for (std::size_t i = 0; i < samples.size(); ++i) prefix[i + 1] = prefix[i] + static_cast<double>(samples[i]) * samples[i];
-  std::vector<float> envelope(static_cast<std::size_t>(take.frames()));
-  const auto total = static_cast<std::int64_t>(samples.size());
-  for (std::int64_t n = 0; n < take.frames(); ++n) {
-    const std::int64_t first = std::llround(take.frame_time(n) * rate) - length / 2;
-    const std::int64_t from = std::clamp<std::int64_t>(first, 0, total);
-    const std::int64_t to = std::clamp<std::int64_t>(first + length, 0, total);
-    // Outside the file is silence: it counts in the window's length, adding no energy.
-    const double energy = to > from ? prefix[static_cast<std::size_t>(to)] - prefix[static_cast<std::size_t>(from)] : 0.0;
-    envelope[static_cast<std::size_t>(n)] = static_cast<float>(gain * std::sqrt(energy / static_cast<double>(length)));
-  }
-  return envelope;
+  return features::loudness_envelope(take.signal.samples, take.features.config, take.labels.rate(), take.frames());
 }
 
 Baselines fit_baselines(const Dataset& data, const std::vector<std::size_t>& takes) {
