@@ -86,12 +86,7 @@ std::vector<std::string> list_dir(const fs::path& dir) {
   return names;
 }
 
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
-}
+std::string read_bytes(const fs::path& path) { return read_text(path); }
 
 bool has_png_signature(const fs::path& path) {
   static const std::string signature("\x89PNG\r\n\x1a\n", 8);

@@ -61,6 +61,8 @@ private:
 
 // Writes `text` to `path`.
 void write_text(const std::filesystem::path& path, const std::string& text);
+// The whole file, as bytes ("" when it cannot be read).
+std::string read_text(const std::filesystem::path& path);
 
 // Result of running a program: exit code and what it printed on each stream.
 struct RunResult {
