@@ -40,6 +40,7 @@ add_subdirectory(src/model)      # networks, model file, AudioClip -> AuTrack pr
 add_subdirectory(src/train)      # data sets, losses, trainer, evaluation metrics
 add_subdirectory(src/pipeline)   # track sources, rendering to outputs (MP4, PNG frames, sheets)
 add_subdirectory(src/jobs)       # the job API: one function per command, batch included
+add_subdirectory(src/review)     # impression tests: blinded stimuli, the raters' page, scoring
 add_subdirectory(src/cli)        # the voiceface executable: arguments -> jobs, errors -> exit codes
 add_subdirectory(examples)       # helper programs of the examples (plots for the paper experiment)
 

@@ -51,10 +51,8 @@ void Reporter::failed(int exit_code, const std::string& message) {
 
 // ---------------------------------------------------------------- shared option groups
 
-namespace {
-
-void add_look_options(CLI::App* cmd, jobs::LookSpec& look, const std::string& default_size,
-                      const std::string& size_help = "frame size WIDTHxHEIGHT (even numbers)") {
+void add_look_options(CLI::App* cmd, jobs::LookSpec& look, const std::string& default_size, const std::string& size_help,
+                      bool with_seed) {
   look.size = default_size;
   auto* size = cmd->add_option("--size", look.size, size_help);
   if (!default_size.empty()) size->capture_default_str();
@@ -64,7 +62,7 @@ void add_look_options(CLI::App* cmd, jobs::LookSpec& look, const std::string& de
       ->capture_default_str();
   cmd->add_option("--gain", look.gains, "per-AU gain, e.g. --gain AU12=1.5 --gain AU26=0.8")->type_name("AU=G");
   cmd->add_option("--background", look.background, "background colour (#rrggbb) or image file (PNG, JPEG, ...)");
-  cmd->add_option("--seed", look.seed, "seed of the procedural blinks")->capture_default_str();
+  if (with_seed) cmd->add_option("--seed", look.seed, "seed of the procedural blinks")->capture_default_str();
 }
 
 void add_encode_options(CLI::App* cmd, jobs::OutputSpec& out) {
@@ -75,6 +73,8 @@ void add_encode_options(CLI::App* cmd, jobs::OutputSpec& out) {
                              "slower", "veryslow"}))
       ->capture_default_str();
 }
+
+namespace {
 
 void add_output_options(CLI::App* cmd, jobs::OutputSpec& out) {
   cmd->add_option("-o,--output", out.video, "the MP4 to write");
@@ -244,6 +244,7 @@ std::vector<Command> register_commands(CLI::App& app) {
                         [args] { return args->look.style; }});
   }
   register_training_commands(app, commands);
+  register_review_commands(app, commands);
   return commands;
 }
 

@@ -11,6 +11,7 @@
 
 #include "cli/options.h"
 #include "cli/progress_reporters.h"
+#include "jobs/look.h"
 
 namespace voiceface::cli {
 
@@ -51,5 +52,14 @@ struct Command {
 std::vector<Command> register_commands(CLI::App& app);
 // train and evaluate (training_commands.cpp).
 void register_training_commands(CLI::App& app, std::vector<Command>& commands);
+// review build and review score (review_commands.cpp).
+void register_review_commands(CLI::App& app, std::vector<Command>& commands);
+
+// The option groups several commands share: how the face looks (--size, --fps, --style,
+// --gain, --background and, unless the command seeds more than the blinks, --seed) and
+// how it is encoded (--overwrite, --crf, --preset).
+void add_look_options(CLI::App* cmd, jobs::LookSpec& look, const std::string& default_size,
+                      const std::string& size_help = "frame size WIDTHxHEIGHT (even numbers)", bool with_seed = true);
+void add_encode_options(CLI::App* cmd, jobs::OutputSpec& out);
 
 }  // namespace voiceface::cli

@@ -46,7 +46,11 @@ int main(int argc, char** argv) {
   try {
     for (const auto& command : commands) {
       if (!command.app->parsed()) continue;
-      reporter.started(command.app->get_name(), command.describe_input());
+      // A nested command ("review build") is named with its parent.
+      const CLI::App* parent = command.app->get_parent();
+      const std::string name = parent && parent != &app ? parent->get_name() + " " + command.app->get_name()
+                                                         : command.app->get_name();
+      reporter.started(name, command.describe_input());
       const CommandResult result = command.run(global, reporter);
       if (result.exit_code != kDone) {
         reporter.failed(result.exit_code, "some inputs failed (see the lines above, or the report)");
