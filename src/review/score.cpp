@@ -432,7 +432,8 @@ cv::Mat bar_chart(const ScoreReport& report, const QuestionScore& qs) {
         cv::line(image, {xm - 12, y_lo}, {xm + 12, y_lo}, whisker, 2, cv::LINE_AA);
         cv::line(image, {xm - 12, y_hi}, {xm + 12, y_hi}, whisker, 2, cv::LINE_AA);
       }
-      render::draw_text(image, fixed(c.mos), cv::Rect(x0 - 10, y_of(c.mos) - 26, x1 - x0 + 20, 18), ink,
+      const double label_at = std::isfinite(c.ci_high) ? std::max(c.mos, std::min(c.ci_high, high)) : c.mos;
+      render::draw_text(image, fixed(c.mos), cv::Rect(x0 - 10, y_of(label_at) - 24, x1 - x0 + 20, 18), ink,
                         render::Align::centre, 0.55);
     }
     render::draw_text(image, c.name, cv::Rect(left + i * slot + 4, top + plot_h + 10, slot - 8, 24), ink,

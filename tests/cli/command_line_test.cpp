@@ -21,7 +21,7 @@ TEST(CommandLine, HelpOfEveryCommandListsItsOptions) {
   };
   const std::map<std::string, std::vector<std::string>> commands{
       {"", {"--version", "--progress", "--quiet", "--threads", "render", "compare", "predict", "make", "rig-sheet",
-            "train", "evaluate"}},
+            "train", "evaluate", "review"}},
       {"render", join({"--track", "--audio"}, look, outputs)},
       {"compare", join({"--audio", "--track", "--model"}, look, outputs)},
       {"make", join({"inputs", "--out-dir", "--model", "--save-track"}, look, outputs)},
@@ -29,10 +29,18 @@ TEST(CommandLine, HelpOfEveryCommandListsItsOptions) {
       {"rig-sheet", {"--style", "--gain", "--background", "--tile", "-o,--output", "-y,--overwrite"}},
       {"train", {"--data", "--arch", "--epochs", "-o,--output"}},
       {"evaluate", {"--model", "--data", "--actors"}},
+      {"review", {"build", "score"}},
+      {"review build", {"--out", "--clips", "--condition", "--design", "--raters", "--seed", "--trap", "--question",
+                        "--size", "--fps", "--style", "--gain", "--background", "-y,--overwrite", "--crf", "--preset"}},
+      {"review score", {"--kit", "ratings", "-o,--output", "--json", "-y,--overwrite"}},
   };
   for (const auto& [command, options] : commands) {
     std::vector<std::string> args;
-    if (!command.empty()) args.push_back(command);
+    for (std::size_t from = 0; from < command.size();) {  // "review build": a command and its subcommand
+      const std::size_t space = std::min(command.find(' ', from), command.size());
+      args.push_back(command.substr(from, space - from));
+      from = space + 1;
+    }
     args.push_back("--help");
     const RunResult run = run_voiceface(args);
     EXPECT_EQ(run.exit_code, 0) << show(args, run);

@@ -6,7 +6,7 @@
 # a browser. Fails, saying what to install, when node, npm or chromium is missing: CI
 # installs them (.ci/install-deps), so a missing one is an error, not a skip.
 set -euo pipefail
-voiceface=$1 source_dir=$2 work_dir=$3 deps=$4
+voiceface=$(realpath "$1") source_dir=$(realpath "$2") work_dir=$(realpath -m "$3") deps=$(realpath "$4")
 shift 4
 missing() { echo "FAIL: $1 is missing: $2 (bash .ci/install-deps installs it)" >&2; exit 1; }
 command -v node >/dev/null || missing node "install Node.js (Debian: nodejs)"
