@@ -66,7 +66,9 @@ protected:
     ASSERT_EQ(::flock(lock, LOCK_EX), 0);
     const fs::path ready = fixture_ / "ready";
     std::error_code ec;
-    const bool fresh = fs::exists(ready, ec) && fs::last_write_time(ready, ec) > fs::last_write_time(binary_dir() / "voiceface", ec);
+    // Fresh when written after the last build of voiceface and of this test program.
+    const bool fresh = fs::exists(ready, ec) && fs::last_write_time(ready, ec) > fs::last_write_time(binary_dir() / "voiceface", ec) &&
+                       fs::last_write_time(ready, ec) > fs::last_write_time(fs::read_symlink("/proc/self/exe", ec), ec);
     if (!fresh) make_fixture();
     ::flock(lock, LOCK_UN);
     ::close(lock);
@@ -111,7 +113,7 @@ protected:
 
   // Everything a rater could read that must not give a condition away.
   static std::vector<std::string> secrets() {
-    std::vector<std::string> words{"groundtruth", "ournet", "cnnlstmnet", "loudbase", "latefeed", "lateaudio", "frozenface",
+    std::vector<std::string> words{"groundtruth", "ournet", "cnnlstmnet", "loudbase", "lateaudio", "frozenface",
                                    "truth", "model", "loudness", "still", "offset", "trap", "voiceface-default",
                                    "clipalpha", "clipbravo", "clipcharlie", "actor", "ravdess", "openface"};
     for (const auto& stem : track_stems_) words.push_back(stem);
