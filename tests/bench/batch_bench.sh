@@ -2,8 +2,8 @@
 # Batch throughput on this machine: N TTS files (espeak-ng, several voices, languages and
 # rates, 1.5-5 s each) through `voiceface batch` with --jobs 1 and with --jobs 2, at the
 # defaults (512x512, 30 fps, the built-in model). Prints audio minutes per wall minute for
-# each, the scaling ratio, and the peak RSS of each run (GNU time). A benchmark for
-# people, not a test: nothing here passes or fails on a number.
+# each, the scaling ratio, and the peak RSS of each run (GNU time) with what the second job
+# adds. A benchmark for people, not a test: nothing here passes or fails on a number.
 #
 #   bash tests/bench/batch_bench.sh [BUILD_DIR] [FILES]      # defaults: build 50
 set -euo pipefail
@@ -36,10 +36,12 @@ run() {
   read -r wall rss_kb < "$work/time-$jobs"
   local rate
   rate=$(awk -v a="$total" -v w="$wall" 'BEGIN {printf "%.1f", a / w}')
-  echo "jobs $jobs: $wall s wall, $rate audio min per wall min, peak RSS $((rss_kb / 1024)) MB" \
-       "($((rss_kb / 1024 / jobs)) MB per job)"
+  echo "jobs $jobs: $wall s wall, $rate audio min per wall min, peak RSS $((rss_kb / 1024)) MB"
   echo "$rate" > "$work/rate-$jobs"
+  echo "$rss_kb" > "$work/rss-$jobs"
 }
 run 1
 run 2
 awk -v a="$(cat "$work/rate-1")" -v b="$(cat "$work/rate-2")" 'BEGIN {printf "scaling, jobs 2 over jobs 1: %.2fx\n", b / a}'
+# The workers share one process and one model: what a second job costs is the difference.
+echo "memory: $(( $(cat "$work/rss-1") / 1024 )) MB for one job, +$(( ($(cat "$work/rss-2") - $(cat "$work/rss-1")) / 1024 )) MB for the second"
