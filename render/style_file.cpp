@@ -73,7 +73,7 @@ FaceStyle parse_style(const std::string& json_text, const std::string& source) {
   if (doc.contains("colours")) {
     for (const auto& [key, value] : read.object(doc["colours"], "colours").items()) {
       const auto& fields = colour_fields();
-      const auto field = std::find_if(fields.begin(), fields.end(), [&](const ColourField& f) { return key == f.name; });
+      const auto field = std::find_if(fields.begin(), fields.end(), [&name = key](const ColourField& f) { return name == f.name; });
       if (field == fields.end()) {
         std::vector<std::string> names;
         for (const auto& f : fields) names.emplace_back(f.name);
@@ -85,7 +85,7 @@ FaceStyle parse_style(const std::string& json_text, const std::string& source) {
   if (doc.contains("proportions")) {
     for (const auto& [key, value] : read.object(doc["proportions"], "proportions").items()) {
       const auto& fields = proportion_fields();
-      const auto field = std::find_if(fields.begin(), fields.end(), [&](const ProportionField& f) { return key == f.name; });
+      const auto field = std::find_if(fields.begin(), fields.end(), [&name = key](const ProportionField& f) { return name == f.name; });
       if (field == fields.end()) {
         std::vector<std::string> names;
         for (const auto& f : fields) names.emplace_back(f.name);
