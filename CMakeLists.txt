@@ -10,6 +10,27 @@ endif()
 
 option(VOICEFACE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VOICEFACE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# Hardening builds (tests/fuzz/README.md). One clang build directory can serve both:
+#   cmake -S . -B build-asan -DCMAKE_CXX_COMPILER=clang++ -DVOICEFACE_SANITIZE=ON -DVOICEFACE_FUZZ=ON
+# SANITIZE: AddressSanitizer + UndefinedBehaviorSanitizer on every target of ours (libraries,
+# the program, tests, benchmarks); any UB report aborts. Third-party libraries (libtorch,
+# FFmpeg, ...) are not instrumented, but their memory calls go through ASan's allocator.
+# FUZZ: the libFuzzer targets of tests/fuzz (clang only); it implies SANITIZE, and every
+# target of ours also gets libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link)
+# so that the fuzzers see inside the readers. The coverage hooks are no-ops outside a fuzzer,
+# so the same build runs the test suite too.
+option(VOICEFACE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(VOICEFACE_FUZZ "Build the libFuzzer targets (clang; implies VOICEFACE_SANITIZE)" OFF)
+if(VOICEFACE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "VOICEFACE_FUZZ needs clang for libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+if(VOICEFACE_SANITIZE OR VOICEFACE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(VOICEFACE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # Warnings for our own targets only; third-party headers are included as SYSTEM.
 function(voiceface_warnings target)
