@@ -1,0 +1,97 @@
+// The fuzzers' findings and their seed corpora, replayed in the ordinary build through the
+// very code the fuzz targets run (readers.h):
+//  - every reproducer under tests/fuzz/regressions/<target>/ is rejected with the clean
+//    InputError its entry in kRegressions names (a crash, a sanitizer report, another
+//    exception type or a broken promise fails the test);
+//  - every file tests/fuzz/make_seeds.sh makes from the committed fixtures is accepted.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "readers.h"
+#include "support/test_support.h"
+
+namespace voiceface::fuzz {
+namespace {
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kTargets = {"openface_csv", "audio", "model_file", "style_file"};
+
+struct Regression {
+  std::string target;   // the fuzz target that found it
+  std::string file;     // under tests/fuzz/regressions/<target>/
+  std::string message;  // a fragment of the InputError the reader must now throw
+};
+
+// One entry per reproducer file; add a row with every new file (tests/fuzz/README.md).
+const std::vector<Regression> kRegressions = {
+};
+
+fs::path regressions_dir() { return testing::source_dir() / "tests" / "fuzz" / "regressions"; }
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+class FuzzTarget : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FuzzTarget, EveryReproducerIsRejectedCleanly) {
+  const Reader reader = reader_named(GetParam());
+  ASSERT_NE(reader, nullptr);
+  for (const Regression& r : kRegressions) {
+    if (r.target != GetParam()) continue;
+    SCOPED_TRACE(r.file);
+    const Outcome outcome = reader(read_bytes(regressions_dir() / r.target / r.file));
+    EXPECT_FALSE(outcome.accepted);
+    EXPECT_NE(outcome.error.find(r.message), std::string::npos) << outcome.error;
+  }
+}
+
+TEST_P(FuzzTarget, EverySeedIsAccepted) {
+  const Reader reader = reader_named(GetParam());
+  ASSERT_NE(reader, nullptr);
+  testing::ScratchDir dir;
+  const auto made = testing::run_program(
+      "bash", {(testing::source_dir() / "tests" / "fuzz" / "make_seeds.sh").string(), dir.path().string(),
+               testing::binary_dir().string(), GetParam()});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  std::size_t seeds = 0;
+  for (const auto& entry : fs::directory_iterator(dir / GetParam())) {
+    SCOPED_TRACE(entry.path().filename().string());
+    const Outcome outcome = reader(read_bytes(entry.path()));
+    EXPECT_TRUE(outcome.accepted) << outcome.error;
+    ++seeds;
+  }
+  EXPECT_GE(seeds, 2u) << "make_seeds.sh made too few " << GetParam() << " seeds";
+}
+
+INSTANTIATE_TEST_SUITE_P(Readers, FuzzTarget, ::testing::ValuesIn(kTargets),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+// A reproducer without an entry would never be replayed, and an entry without its file
+// would pass by reading nothing.
+TEST(FuzzRegressions, EveryFileHasAnEntryAndEveryEntryAFile) {
+  std::set<std::string> listed;
+  for (const Regression& r : kRegressions) {
+    EXPECT_TRUE(std::find(kTargets.begin(), kTargets.end(), r.target) != kTargets.end()) << r.target;
+    EXPECT_TRUE(fs::is_regular_file(regressions_dir() / r.target / r.file)) << r.target << "/" << r.file;
+    listed.insert(r.target + "/" + r.file);
+  }
+  if (!fs::exists(regressions_dir())) return;
+  for (const auto& entry : fs::recursive_directory_iterator(regressions_dir())) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = fs::relative(entry.path(), regressions_dir()).generic_string();
+    EXPECT_EQ(listed.count(name), 1u) << name << " has no entry in kRegressions";
+  }
+}
+
+}  // namespace
+}  // namespace voiceface::fuzz
