@@ -9,6 +9,7 @@ extern "C" {
 #include <libavutil/dict.h>
 #include <libavutil/error.h>
 #include <libavutil/log.h>
+#include <libavutil/mem.h>
 #include <libswresample/swresample.h>
 }
 
@@ -313,13 +314,16 @@ AudioClip decode_with_ffmpeg(const fs::path& path) {
 
 }  // namespace
 
-void quiet_libav_logging() {
+void configure_libav() {
   static std::once_flag once;
-  std::call_once(once, [] { av_log_set_level(AV_LOG_QUIET); });
+  std::call_once(once, [] {
+    av_log_set_level(AV_LOG_QUIET);
+    av_max_alloc(kLibavMaxAlloc);
+  });
 }
 
 AudioClip decode_audio(const fs::path& path) {
-  quiet_libav_logging();
+  configure_libav();
   const std::string magic = check_file_and_read_magic(path);
   if (!is_sndfile_container(magic)) return decode_with_ffmpeg(path);
   try {

@@ -29,6 +29,11 @@
 // marker.)". decode_audio may be called from several threads at once.
 // libav's own logging is turned off for the whole process on first use (av_log is global),
 // so that decoding never prints to stderr; the problems go into the exception instead.
+// On first use, too, libav's single allocations are capped at kLibavMaxAlloc for the whole
+// process (av_max_alloc is global): FFmpeg's demuxers allocate what a header declares, e.g.
+// a WAV's LIST/INFO tag of 1.4 GB in a 500-byte file, before finding the file too short;
+// capped, such a header fails (an InputError) instead of taking the memory.
+#include <cstddef>
 #include <filesystem>
 
 #include "audio/audio_clip.h"
@@ -38,8 +43,13 @@ namespace voiceface {
 // Decodes the whole file. The clip's source is the path as given.
 AudioClip decode_audio(const std::filesystem::path& path);
 
-// Silences libav's av_log for the whole process (idempotent). decode_audio calls it; other
-// stages that use libav may call it too, before their first libav call.
-void quiet_libav_logging();
+// The largest single libav allocation (256 MiB). Far above any buffer the product needs
+// (a 8192x8192 video frame's largest plane is 64 MiB, audio packets and frames are KBs).
+inline constexpr std::size_t kLibavMaxAlloc = std::size_t{256} << 20;
+
+// Silences libav's av_log and caps its allocations at kLibavMaxAlloc, for the whole process
+// (idempotent). decode_audio calls it; other stages that use libav may call it too, before
+// their first libav call.
+void configure_libav();
 
 }  // namespace voiceface

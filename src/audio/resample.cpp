@@ -64,7 +64,7 @@ std::vector<float> resample_mono(const std::vector<float>& mono, int from_rate, 
   std::vector<float> out;
   if (out_size == 0) return out;
 
-  quiet_libav_logging();
+  configure_libav();
   const ResamplerPtr resampler = make_resampler(from_rate, to_rate);
   // In chunks, so that libswresample's internal buffer stays small for long clips.
   constexpr std::int64_t kChunk = 1 << 16;

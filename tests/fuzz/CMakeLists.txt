@@ -15,7 +15,7 @@ add_executable(make_model_seeds make_model_seeds.cpp)
 target_link_libraries(make_model_seeds PRIVATE voiceface::model)
 voiceface_warnings(make_model_seeds)
 
-voiceface_test(fuzz_regression_test regression_test.cpp LIBS voiceface_fuzz_readers)
+voiceface_test(fuzz_regression_test regression_test.cpp LIBS voiceface_fuzz_readers PkgConfig::LIBAV)
 add_dependencies(fuzz_regression_test make_model_seeds)
 
 set(VOICEFACE_FUZZ_TARGETS openface_csv audio model_file style_file)

@@ -14,8 +14,25 @@
 #include <string>
 #include <vector>
 
+extern "C" {
+#include <libavutil/mem.h>
+}
+
+#include "audio/decode.h"
 #include "readers.h"
 #include "support/test_support.h"
+
+// The out-of-memory findings (kRegressions) are rejected with or without their fixes in a build
+// that lets a 2 GB allocation through untouched; in the ASan build this test refuses any
+// single allocation above the fuzzers' -malloc_limit_mb, so they fail there if they regress.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VOICEFACE_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(VOICEFACE_ASAN)
+extern "C" const char* __asan_default_options() { return "max_allocation_size_mb=1024"; }
+#endif
 
 namespace voiceface::fuzz {
 namespace {
@@ -31,6 +48,10 @@ struct Regression {
 
 // One entry per reproducer file; add a row with every new file (tests/fuzz/README.md).
 const std::vector<Regression> kRegressions = {
+    // FFmpeg's WAV demuxer (libsndfile rejects the file first) allocated the 1.4 GB that a
+    // LIST/INFO tag declares, in a 508-byte file: libav's allocations are now capped
+    // (configure_libav), and libsndfile's explanation is the one reported.
+    {"audio", "wav-info-tag-1.4GB.wav", "No 'data' chunk marker"},
 };
 
 fs::path regressions_dir() { return testing::source_dir() / "tests" / "fuzz" / "regressions"; }
@@ -75,6 +96,18 @@ TEST_P(FuzzTarget, EverySeedIsAccepted) {
 
 INSTANTIATE_TEST_SUITE_P(Readers, FuzzTarget, ::testing::ValuesIn(kTargets),
                          [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+// What the fix of the FFmpeg one changes is that libav takes no such allocation, which
+// the normal build cannot see; so check the cap itself too.
+TEST(FuzzRegressions, LibavAllocationsAreCapped) {
+  configure_libav();
+  void* too_big = av_malloc(kLibavMaxAlloc + 1);
+  EXPECT_EQ(too_big, nullptr);
+  av_free(too_big);
+  void* frame_plane = av_malloc(std::size_t{64} << 20);  // the largest the muxer needs
+  EXPECT_NE(frame_plane, nullptr);
+  av_free(frame_plane);
+}
 
 // A reproducer without an entry would never be replayed, and an entry without its file
 // would pass by reading nothing.
