@@ -16,12 +16,14 @@ extern "C" {
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "common/error.h"
 
@@ -129,6 +131,16 @@ bool is_sndfile_container(const std::string& magic) {
   return false;
 }
 
+// Reserves room for the frames a header announces. That count is only a hint, and a
+// damaged header may announce anything (a 124-byte WAV claimed 46 channels at 2 GHz, a
+// reservation of 2 GB), so the reservation stops at kReserveSamples (64 MiB of floats,
+// 5.8 minutes of 48 kHz stereo); longer audio grows the vector as it decodes.
+void reserve_announced(std::vector<float>& samples, std::int64_t frames, int channels) {
+  constexpr std::int64_t kReserveSamples = std::int64_t{1} << 24;
+  if (frames <= 0 || channels <= 0) return;
+  samples.reserve(static_cast<std::size_t>(std::min(frames, kReserveSamples / channels) * channels));
+}
+
 // ---- libsndfile: WAV, FLAC, Ogg, AIFF ----
 
 AudioClip decode_with_sndfile(const fs::path& path) {
@@ -156,8 +168,7 @@ AudioClip decode_with_sndfile(const fs::path& path) {
   clip.channels = info.channels;
   // The header's length is only a hint (it may overstate a truncated file), so it sizes
   // the reservation but not the read, which goes on until the data runs out.
-  constexpr sf_count_t kReserveLimit = sf_count_t{1} << 28;
-  if (info.frames > 0 && info.frames < kReserveLimit) clip.samples.reserve(static_cast<std::size_t>(info.frames * info.channels));
+  reserve_announced(clip.samples, info.frames, info.channels);
 
   constexpr sf_count_t kChunkFrames = 16384;
   std::vector<float> chunk(static_cast<std::size_t>(kChunkFrames * info.channels));
@@ -260,11 +271,9 @@ AudioClip decode_with_ffmpeg(const fs::path& path) {
 
   AudioClip clip;
   clip.source = path.string();
-  if (stream->duration > 0 && codec->sample_rate > 0 && codec->ch_layout.nb_channels > 0) {
-    const std::int64_t expected = av_rescale_q(stream->duration, stream->time_base, AVRational{1, codec->sample_rate});
-    if (expected > 0 && expected < (std::int64_t{1} << 28)) {
-      clip.samples.reserve(static_cast<std::size_t>(expected * codec->ch_layout.nb_channels));
-    }
+  if (stream->duration > 0 && codec->sample_rate > 0) {
+    reserve_announced(clip.samples, av_rescale_q(stream->duration, stream->time_base, AVRational{1, codec->sample_rate}),
+                      codec->ch_layout.nb_channels);
   }
 
   const PacketPtr packet(av_packet_alloc());

@@ -52,6 +52,9 @@ const std::vector<Regression> kRegressions = {
     // LIST/INFO tag declares, in a 508-byte file: libav's allocations are now capped
     // (configure_libav), and libsndfile's explanation is the one reported.
     {"audio", "wav-info-tag-1.4GB.wav", "No 'data' chunk marker"},
+    // A 122-byte WAV announcing 46 channels at 2.1 GHz: decode_audio reserved the 2.1 GB its
+    // duration implies before finding no samples. The reservation is now capped.
+    {"audio", "wav-2GHz-46-channels.wav", "contains no audio samples"},
 };
 
 fs::path regressions_dir() { return testing::source_dir() / "tests" / "fuzz" / "regressions"; }
