@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <optional>
@@ -285,6 +286,14 @@ AuTrack read_openface_csv(const fs::path& path) {
       throw fail("column '" + column_names[col] + "': '" + std::string(fields[col]) + "' is not a finite number");
     return *v;
   };
+  // Confidence and intensities are kept as float: a double beyond float's range (1e39)
+  // would become infinite, which no later stage can draw or write.
+  const auto single = [&](std::size_t col) {
+    const double v = number(col);
+    if (std::abs(v) > std::numeric_limits<float>::max())
+      throw fail("column '" + column_names[col] + "': '" + std::string(fields[col]) + "' is out of range");
+    return static_cast<float>(v);
+  };
   int blank_line = 0;  // a blank line seen; harmless at the end, damage with data after it
   while (auto line = reader.next()) {
     line_number = reader.line_number();
@@ -314,8 +323,8 @@ AuTrack read_openface_csv(const fs::path& path) {
       ok = s == 1;
     }
     valid.push_back(ok ? 1 : 0);
-    confidence.push_back(confidence_col ? static_cast<float>(number(*confidence_col)) : 1.0f);
-    for (std::size_t col : au_cols) values.push_back(static_cast<float>(number(col)));
+    confidence.push_back(confidence_col ? single(*confidence_col) : 1.0f);
+    for (std::size_t col : au_cols) values.push_back(single(col));
   }
   if (timestamps.empty()) throw InputError(file_message(name, "no frames after the header"));
 

@@ -21,7 +21,8 @@ namespace voiceface {
 // Throws InputError "path: problem" (with the line number where one applies) for a
 // missing or unreadable file, an empty file, a missing header, no `timestamp` column,
 // no `AUxx_r` column, a row with the wrong number of fields, a field it reads (timestamp,
-// success, confidence, AUxx_r) that is not a finite number, a `success` other than 0/1,
+// success, confidence, AUxx_r) that is not a finite number (confidence and AUxx_r are
+// kept as float, so beyond +-3.4e38 is out of range), a `success` other than 0/1,
 // or timestamps that do not increase. The other ~680 columns of a full-output file are
 // counted but not parsed. The file is read in blocks, not held in memory.
 AuTrack read_openface_csv(const std::filesystem::path& path);

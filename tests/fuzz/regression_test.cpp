@@ -55,6 +55,9 @@ const std::vector<Regression> kRegressions = {
     // A 122-byte WAV announcing 46 channels at 2.1 GHz: decode_audio reserved the 2.1 GB its
     // duration implies before finding no samples. The reservation is now capped.
     {"audio", "wav-2GHz-46-channels.wav", "contains no audio samples"},
+    // AU45_r = -1e39 is a finite double but no float: the track held -inf, which
+    // write_openface_csv refuses (std::invalid_argument). Now out of range at the reader.
+    {"openface_csv", "au-beyond-float.csv", "line 2: column 'AU45_r': '-1e39' is out of range"},
 };
 
 fs::path regressions_dir() { return testing::source_dir() / "tests" / "fuzz" / "regressions"; }
