@@ -60,7 +60,7 @@ FaceStyle parse_style(const std::string& json_text, const std::string& source) {
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e788
     read.fail(std::string("invalid JSON: ") + e.what());
   }
   if (!doc.is_object()) read.fail("a style file is a JSON object, e.g. {\"base\": \"anime\"}");

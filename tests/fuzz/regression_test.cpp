@@ -58,6 +58,9 @@ const std::vector<Regression> kRegressions = {
     // AU45_r = -1e39 is a finite double but no float: the track held -inf, which
     // write_openface_csv refuses (std::invalid_argument). Now out of range at the reader.
     {"openface_csv", "au-beyond-float.csv", "line 2: column 'AU45_r': '-1e39' is out of range"},
+    // "1e788{": nlohmann's parser throws out_of_range (406, number overflow), not
+    // parse_error, which was all parse_style caught.
+    {"style_file", "number-overflow-1e788.json", "invalid JSON: [json.exception.out_of_range.406] number overflow"},
 };
 
 fs::path regressions_dir() { return testing::source_dir() / "tests" / "fuzz" / "regressions"; }
