@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <sstream>
 
 #include "common/error.h"
@@ -74,6 +75,25 @@ void check_consistent(const Model& model) {
   throw InputError(file_message(name, problem));
 }
 
+// A whole number from lo to hi (0 <= hi), else UsageError naming `what`. nlohmann's get<int>
+// of a float such as 1e300 is an undefined conversion, and of a huge integer a silent wrap.
+std::int64_t whole_number(const nlohmann::json& j, const std::string& what, std::int64_t lo, std::int64_t hi) {
+  if (j.is_number_unsigned()) {
+    const auto v = j.get<std::uint64_t>();
+    if (v <= static_cast<std::uint64_t>(hi) && static_cast<std::int64_t>(v) >= lo) return static_cast<std::int64_t>(v);
+  } else if (j.is_number_integer()) {
+    const auto v = j.get<std::int64_t>();
+    if (v >= lo && v <= hi) return v;
+  }
+  throw UsageError(what + " is " + j.dump() + ", not a whole number from " + std::to_string(lo) + " to " +
+                   std::to_string(hi));
+}
+
+// Frame and hop lengths a model may have: up to one second of the 16 kHz signal (ours are
+// 256 and 128). The bound keeps a header from asking for a network of any size: an LSTM
+// over 10^8 coefficients would want 400 GB of weights.
+constexpr std::int64_t kMaxFeatureSamples = AnalysisSignal::kSampleRate;
+
 }  // namespace
 
 nlohmann::json to_json(const features::FeatureConfig& config) {
@@ -90,14 +110,17 @@ nlohmann::json to_json(const features::FeatureConfig& config) {
 }
 
 features::FeatureConfig feature_config_from_json(const nlohmann::json& j) {
-  if (j.at("sample_rate").get<int>() != AnalysisSignal::kSampleRate)
-    throw UsageError("features at " + std::to_string(j.at("sample_rate").get<int>()) +
-                     " Hz are not supported (16000)");
+  const nlohmann::json& rate = j.at("sample_rate");
+  if (!rate.is_number_integer() || rate.get<std::int64_t>() != AnalysisSignal::kSampleRate)
+    throw UsageError("features at " + rate.dump() + " Hz are not supported (16000)");
+  const auto field = [&](const char* key, std::int64_t hi) {
+    return static_cast<int>(whole_number(j.at(key), std::string("feature ") + key, 1, hi));
+  };
   features::FeatureConfig config;
-  config.frame_samples = j.at("frame_samples").get<int>();
-  config.hop_samples = j.at("hop_samples").get<int>();
-  config.coefficients = j.at("coefficients").get<int>();
-  config.window_ms = j.at("window_ms").get<int>();
+  config.frame_samples = field("frame_samples", kMaxFeatureSamples);
+  config.hop_samples = field("hop_samples", kMaxFeatureSamples);
+  config.coefficients = field("coefficients", kMaxFeatureSamples);
+  config.window_ms = field("window_ms", std::numeric_limits<int>::max());
   config.validate();
   return config;
 }
@@ -220,8 +243,11 @@ Model parse_model(const std::string& bytes, const std::string& name) {
     try {
       const auto& entry = table[i];
       const auto stored_name = entry.at("name").get<std::string>();
-      const auto shape = entry.at("shape").get<std::vector<std::int64_t>>();
-      const auto offset = entry.at("offset").get<std::uint64_t>();
+      std::vector<std::int64_t> shape;
+      for (const auto& size : entry.at("shape").get_ref<const nlohmann::json::array_t&>())
+        shape.push_back(whole_number(size, "a tensor size", 0, std::numeric_limits<std::int64_t>::max()));
+      const auto offset = static_cast<std::uint64_t>(
+          whole_number(entry.at("offset"), "a tensor offset", 0, std::numeric_limits<std::int64_t>::max()));
       if (stored_name != expected_name || shape != tensor.sizes().vec())
         fail(name, "tensor " + std::to_string(i) + " is " + stored_name + " " + nlohmann::json(shape).dump() +
                        ", the network expects " + expected_name + " " + nlohmann::json(tensor.sizes().vec()).dump());
@@ -235,6 +261,8 @@ Model parse_model(const std::string& bytes, const std::string& name) {
       }
       tensor.copy_(torch::from_blob(values.data(), tensor.sizes(), torch::kFloat32));
     } catch (const nlohmann::json::exception& e) {
+      fail(name, std::string("corrupt tensor table: ") + e.what());
+    } catch (const UsageError& e) {
       fail(name, std::string("corrupt tensor table: ") + e.what());
     }
   }

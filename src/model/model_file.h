@@ -67,7 +67,10 @@ Model parse_model(const std::string& bytes, const std::string& name);
 Model load_default_model();
 bool has_default_model();
 
-// Feature configuration <-> JSON, as stored in the header.
+// Feature configuration <-> JSON, as stored in the header. Reading throws UsageError for
+// a sample rate other than 16000, a size that is not a whole number (frame and hop
+// lengths and coefficients from 1 to 16000, one second), or what FeatureConfig::validate
+// refuses; nlohmann's exceptions for a missing key.
 nlohmann::json to_json(const features::FeatureConfig& config);
 features::FeatureConfig feature_config_from_json(const nlohmann::json& j);
 

@@ -61,6 +61,15 @@ const std::vector<Regression> kRegressions = {
     // "1e788{": nlohmann's parser throws out_of_range (406, number overflow), not
     // parse_error, which was all parse_style caught.
     {"style_file", "number-overflow-1e788.json", "invalid JSON: [json.exception.out_of_range.406] number overflow"},
+    // Found by reading model_file.cpp, confirmed with the model_file target (10 minutes of
+    // fuzzing had not reached them); header-only files, since the header is read first.
+    // get<int> of 1e300: an undefined float-to-int conversion (UBSan).
+    {"model_file", "frame-samples-1e300.vfm", "feature frame_samples is 1e+300, not a whole number from 1 to 16000"},
+    // The same in the tensor table (get<std::vector<std::int64_t>>).
+    {"model_file", "tensor-size-1e300.vfm", "corrupt tensor table: a tensor size is 1e+300"},
+    // An LSTM over 10^8 coefficients: make_network asked for 400 GB and torch's
+    // c10::Error escaped. Frame lengths, hops and coefficients now stop at 16000.
+    {"model_file", "lstm-over-1e8-coefficients.vfm", "feature frame_samples is 100000000, not a whole number from 1 to 16000"},
 };
 
 fs::path regressions_dir() { return testing::source_dir() / "tests" / "fuzz" / "regressions"; }
