@@ -94,6 +94,13 @@ std::string av_error_text(int code) {
   throw InputError(file_message(path.string(), problem));
 }
 
+// A header's sample rate outside kMinSampleRate..kMaxSampleRate (decode.h) is damage.
+void check_sample_rate(const fs::path& path, int rate) {
+  if (rate < kMinSampleRate || rate > kMaxSampleRate)
+    fail(path, "unsupported sample rate " + std::to_string(rate) + " Hz (want " + std::to_string(kMinSampleRate) +
+                   " to " + std::to_string(kMaxSampleRate) + ")");
+}
+
 // ---- what the file is, before any decoder sees it ----
 
 // Existence, type, size and readability, each with its own message; returns the first
@@ -160,7 +167,7 @@ AudioClip decode_with_sndfile(const fs::path& path) {
   }
   open_lock.unlock();
   if (info.channels <= 0) fail(path, "corrupt header: " + std::to_string(info.channels) + " channels");
-  if (info.samplerate <= 0) fail(path, "corrupt header: sample rate " + std::to_string(info.samplerate));
+  check_sample_rate(path, info.samplerate);
 
   AudioClip clip;
   clip.source = path.string();
@@ -196,6 +203,7 @@ public:
     if (clip.channels == 0) {
       if (channels <= 0) fail(path, "audio stream has no channels");
       if (frame.sample_rate <= 0) fail(path, "audio stream has no sample rate");
+      check_sample_rate(path, frame.sample_rate);
       clip.channels = channels;
       clip.sample_rate = frame.sample_rate;
     } else if (channels != clip.channels || frame.sample_rate != clip.sample_rate) {

@@ -23,6 +23,9 @@
 //    the damaged ones are skipped, as the ffmpeg tool does.
 //  - A file with no samples at all (an empty data chunk, a stream that decodes to nothing)
 //    is an InputError: nothing downstream can render or analyse zero seconds.
+//  - So is a sample rate outside kMinSampleRate..kMaxSampleRate (1 kHz to 768 kHz, from
+//    below telephone speech to above studio masters): such a header is damaged, and the
+//    16 kHz analysis signal of a "1 Hz" file would hold 16000 samples for each of its own.
 //
 // Every failure is a voiceface::InputError whose message is "<path>: <problem>", e.g.
 // "take.wav: corrupt or truncated header (libsndfile: Error in WAV file. No 'data' chunk
@@ -42,6 +45,9 @@ namespace voiceface {
 
 // Decodes the whole file. The clip's source is the path as given.
 AudioClip decode_audio(const std::filesystem::path& path);
+
+inline constexpr int kMinSampleRate = 1000;
+inline constexpr int kMaxSampleRate = 768000;
 
 // The largest single libav allocation (256 MiB). Far above any buffer the product needs
 // (a 8192x8192 video frame's largest plane is 64 MiB, audio packets and frames are KBs).

@@ -53,8 +53,14 @@ const std::vector<Regression> kRegressions = {
     // (configure_libav), and libsndfile's explanation is the one reported.
     {"audio", "wav-info-tag-1.4GB.wav", "No 'data' chunk marker"},
     // A 122-byte WAV announcing 46 channels at 2.1 GHz: decode_audio reserved the 2.1 GB its
-    // duration implies before finding no samples. The reservation is now capped.
-    {"audio", "wav-2GHz-46-channels.wav", "contains no audio samples"},
+    // duration implies before finding no samples. The reservation is now capped; since the
+    // next finding, the rate is refused too (by libsndfile's reader, whose message wins),
+    // but the FFmpeg fallback still reserves before it decodes.
+    {"audio", "wav-2GHz-46-channels.wav", "unsupported sample rate 2097160000 Hz"},
+    // A float WAV at 1 Hz: to_analysis asked libswresample for 16000 samples per sample,
+    // which it refused, and its std::runtime_error escaped. Rates now stop at 1 kHz and
+    // 768 kHz (decode.h).
+    {"audio", "wav-f32-stereo-1Hz.wav", "unsupported sample rate 1 Hz (want 1000 to 768000)"},
     // AU45_r = -1e39 is a finite double but no float: the track held -inf, which
     // write_openface_csv refuses (std::invalid_argument). Now out of range at the reader.
     {"openface_csv", "au-beyond-float.csv", "line 2: column 'AU45_r': '-1e39' is out of range"},
