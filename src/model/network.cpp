@@ -42,9 +42,18 @@ torch::Tensor pointwise(nn::Sequential& layers, const torch::Tensor& channels) {
 // Conv output [B, C, T, 1] -> the window stage's [B, T, C].
 torch::Tensor to_frame_major(const torch::Tensor& maps) { return maps.squeeze(3).transpose(1, 2); }
 
+// Layers with weights are made one per statement, the last first. Each draws its initial
+// weights from torch's generator when it is constructed, and the arguments of one call are
+// constructed in an unspecified order: gcc right to left, clang left to right, so that
+// nn::Sequential(nn::Linear(..), nn::ReLU(), nn::Linear(..)) gave a seeded network that
+// differed between compilers. Last first is gcc's order, the one every seeded network so
+// far was made in (the default model, docs/results.md).
+
 // Hidden FC layer with ReLU, then the linear output layer.
 nn::Sequential output_head(std::int64_t in, std::int64_t hidden, std::int64_t outputs) {
-  return nn::Sequential(nn::Linear(in, hidden), nn::ReLU(), nn::Linear(hidden, outputs));
+  const nn::Linear output(hidden, outputs);
+  const nn::Linear hidden_layer(in, hidden);
+  return nn::Sequential(hidden_layer, nn::ReLU(), output);
 }
 
 torch::Tensor last_step(nn::LSTM& lstm, const torch::Tensor& sequence) {
@@ -108,11 +117,12 @@ struct LstmImpl final : AuNetworkImpl {
 struct CnnLstmImpl final : AuNetworkImpl {
   explicit CnnLstmImpl(const ModelSpec& spec) : AuNetworkImpl(spec) {
     formant = register_module("formant", formant_network(kKarrasFormantChannels));
-    // Linear last layer: see the note on activations in network.h.
-    bottleneck = register_module(
-        "bottleneck", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(256, 128, 1)), nn::ReLU(),
-                                     nn::Conv2d(nn::Conv2dOptions(128, 64, 1)), nn::ReLU(),
-                                     nn::Conv2d(nn::Conv2dOptions(64, 1, 1))));
+    // Linear last layer: see the note on activations in network.h. Last layer first: see
+    // output_head.
+    const nn::Conv2d to_one(nn::Conv2dOptions(64, 1, 1));
+    const nn::Conv2d to_64(nn::Conv2dOptions(128, 64, 1));
+    const nn::Conv2d to_128(nn::Conv2dOptions(256, 128, 1));
+    bottleneck = register_module("bottleneck", nn::Sequential(to_128, nn::ReLU(), to_64, nn::ReLU(), to_one));
     lstm = register_module("lstm", nn::LSTM(nn::LSTMOptions(1, 256).batch_first(true)));
     head = register_module("head", output_head(256, 128, au_count()));
   }
