@@ -139,7 +139,7 @@ bool is_sndfile_container(const std::string& magic) {
 }
 
 // Reserves room for the frames a header announces. That count is only a hint, and a
-// damaged header may announce anything (a 124-byte WAV claimed 46 channels at 2 GHz, a
+// damaged header may announce anything (a 122-byte WAV claimed 46 channels at 2 GHz, a
 // reservation of 2 GB), so the reservation stops at kReserveSamples (64 MiB of floats,
 // 5.8 minutes of 48 kHz stereo); longer audio grows the vector as it decodes.
 void reserve_announced(std::vector<float>& samples, std::int64_t frames, int channels) {
