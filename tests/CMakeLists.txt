@@ -14,13 +14,15 @@ target_compile_definitions(voiceface_test_support PRIVATE
   VOICEFACE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 # voiceface_test(NAME sources... LIBS libs...): one GoogleTest program, its cases
-# registered with CTest one by one. Label "slow" keeps a case out of the default run.
+# registered with CTest one by one and labelled with the program's name (ctest -L
+# audio_tests; tests/fuzz/ci.sh picks its part of the suite so). Label "slow" keeps a case
+# out of the default run.
 function(voiceface_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE voiceface_test_support GTest::gtest_main ${ARG_LIBS})
   voiceface_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
 endfunction()
 
 foreach(area common audio track render mux features model train pipeline cli fuzz)
