@@ -119,7 +119,7 @@ TEST_P(FuzzTarget, EverySeedIsAccepted) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Readers, FuzzTarget, ::testing::ValuesIn(kTargets),
-                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+                         [](const ::testing::TestParamInfo<std::string>& param_info) { return param_info.param; });
 
 // What the fix of the FFmpeg one changes is that libav takes no such allocation, which
 // the normal build cannot see; so check the cap itself too.
