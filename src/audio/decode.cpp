@@ -9,18 +9,21 @@ extern "C" {
 #include <libavutil/dict.h>
 #include <libavutil/error.h>
 #include <libavutil/log.h>
+#include <libavutil/mem.h>
 #include <libswresample/swresample.h>
 }
 
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "common/error.h"
 
@@ -91,6 +94,13 @@ std::string av_error_text(int code) {
   throw InputError(file_message(path.string(), problem));
 }
 
+// A header's sample rate outside kMinSampleRate..kMaxSampleRate (decode.h) is damage.
+void check_sample_rate(const fs::path& path, int rate) {
+  if (rate < kMinSampleRate || rate > kMaxSampleRate)
+    fail(path, "unsupported sample rate " + std::to_string(rate) + " Hz (want " + std::to_string(kMinSampleRate) +
+                   " to " + std::to_string(kMaxSampleRate) + ")");
+}
+
 // ---- what the file is, before any decoder sees it ----
 
 // Existence, type, size and readability, each with its own message; returns the first
@@ -128,6 +138,16 @@ bool is_sndfile_container(const std::string& magic) {
   return false;
 }
 
+// Reserves room for the frames a header announces. That count is only a hint, and a
+// damaged header may announce anything (a 122-byte WAV claimed 46 channels at 2 GHz, a
+// reservation of 2 GB), so the reservation stops at kReserveSamples (64 MiB of floats,
+// 5.8 minutes of 48 kHz stereo); longer audio grows the vector as it decodes.
+void reserve_announced(std::vector<float>& samples, std::int64_t frames, int channels) {
+  constexpr std::int64_t kReserveSamples = std::int64_t{1} << 24;
+  if (frames <= 0 || channels <= 0) return;
+  samples.reserve(static_cast<std::size_t>(std::min(frames, kReserveSamples / channels) * channels));
+}
+
 // ---- libsndfile: WAV, FLAC, Ogg, AIFF ----
 
 AudioClip decode_with_sndfile(const fs::path& path) {
@@ -147,7 +167,7 @@ AudioClip decode_with_sndfile(const fs::path& path) {
   }
   open_lock.unlock();
   if (info.channels <= 0) fail(path, "corrupt header: " + std::to_string(info.channels) + " channels");
-  if (info.samplerate <= 0) fail(path, "corrupt header: sample rate " + std::to_string(info.samplerate));
+  check_sample_rate(path, info.samplerate);
 
   AudioClip clip;
   clip.source = path.string();
@@ -155,8 +175,7 @@ AudioClip decode_with_sndfile(const fs::path& path) {
   clip.channels = info.channels;
   // The header's length is only a hint (it may overstate a truncated file), so it sizes
   // the reservation but not the read, which goes on until the data runs out.
-  constexpr sf_count_t kReserveLimit = sf_count_t{1} << 28;
-  if (info.frames > 0 && info.frames < kReserveLimit) clip.samples.reserve(static_cast<std::size_t>(info.frames * info.channels));
+  reserve_announced(clip.samples, info.frames, info.channels);
 
   constexpr sf_count_t kChunkFrames = 16384;
   std::vector<float> chunk(static_cast<std::size_t>(kChunkFrames * info.channels));
@@ -184,6 +203,7 @@ public:
     if (clip.channels == 0) {
       if (channels <= 0) fail(path, "audio stream has no channels");
       if (frame.sample_rate <= 0) fail(path, "audio stream has no sample rate");
+      check_sample_rate(path, frame.sample_rate);
       clip.channels = channels;
       clip.sample_rate = frame.sample_rate;
     } else if (channels != clip.channels || frame.sample_rate != clip.sample_rate) {
@@ -259,11 +279,9 @@ AudioClip decode_with_ffmpeg(const fs::path& path) {
 
   AudioClip clip;
   clip.source = path.string();
-  if (stream->duration > 0 && codec->sample_rate > 0 && codec->ch_layout.nb_channels > 0) {
-    const std::int64_t expected = av_rescale_q(stream->duration, stream->time_base, AVRational{1, codec->sample_rate});
-    if (expected > 0 && expected < (std::int64_t{1} << 28)) {
-      clip.samples.reserve(static_cast<std::size_t>(expected * codec->ch_layout.nb_channels));
-    }
+  if (stream->duration > 0 && codec->sample_rate > 0) {
+    reserve_announced(clip.samples, av_rescale_q(stream->duration, stream->time_base, AVRational{1, codec->sample_rate}),
+                      codec->ch_layout.nb_channels);
   }
 
   const PacketPtr packet(av_packet_alloc());
@@ -313,13 +331,16 @@ AudioClip decode_with_ffmpeg(const fs::path& path) {
 
 }  // namespace
 
-void quiet_libav_logging() {
+void configure_libav() {
   static std::once_flag once;
-  std::call_once(once, [] { av_log_set_level(AV_LOG_QUIET); });
+  std::call_once(once, [] {
+    av_log_set_level(AV_LOG_QUIET);
+    av_max_alloc(kLibavMaxAlloc);
+  });
 }
 
 AudioClip decode_audio(const fs::path& path) {
-  quiet_libav_logging();
+  configure_libav();
   const std::string magic = check_file_and_read_magic(path);
   if (!is_sndfile_container(magic)) return decode_with_ffmpeg(path);
   try {

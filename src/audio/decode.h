@@ -23,12 +23,20 @@
 //    the damaged ones are skipped, as the ffmpeg tool does.
 //  - A file with no samples at all (an empty data chunk, a stream that decodes to nothing)
 //    is an InputError: nothing downstream can render or analyse zero seconds.
+//  - So is a sample rate outside kMinSampleRate..kMaxSampleRate (1 kHz to 768 kHz, from
+//    below telephone speech to above studio masters): such a header is damaged, and the
+//    16 kHz analysis signal of a "1 Hz" file would hold 16000 samples for each of its own.
 //
 // Every failure is a voiceface::InputError whose message is "<path>: <problem>", e.g.
 // "take.wav: corrupt or truncated header (libsndfile: Error in WAV file. No 'data' chunk
 // marker.)". decode_audio may be called from several threads at once.
 // libav's own logging is turned off for the whole process on first use (av_log is global),
 // so that decoding never prints to stderr; the problems go into the exception instead.
+// On first use, too, libav's single allocations are capped at kLibavMaxAlloc for the whole
+// process (av_max_alloc is global): FFmpeg's demuxers allocate what a header declares, e.g.
+// a WAV's LIST/INFO tag of 1.4 GB in a 500-byte file, before finding the file too short;
+// capped, such a header fails (an InputError) instead of taking the memory.
+#include <cstddef>
 #include <filesystem>
 
 #include "audio/audio_clip.h"
@@ -38,8 +46,16 @@ namespace voiceface {
 // Decodes the whole file. The clip's source is the path as given.
 AudioClip decode_audio(const std::filesystem::path& path);
 
-// Silences libav's av_log for the whole process (idempotent). decode_audio calls it; other
-// stages that use libav may call it too, before their first libav call.
-void quiet_libav_logging();
+inline constexpr int kMinSampleRate = 1000;
+inline constexpr int kMaxSampleRate = 768000;
+
+// The largest single libav allocation (256 MiB). Far above any buffer the product needs
+// (a 8192x8192 video frame's largest plane is 64 MiB, audio packets and frames are KBs).
+inline constexpr std::size_t kLibavMaxAlloc = std::size_t{256} << 20;
+
+// Silences libav's av_log and caps its allocations at kLibavMaxAlloc, for the whole process
+// (idempotent). decode_audio calls it; other stages that use libav may call it too, before
+// their first libav call.
+void configure_libav();
 
 }  // namespace voiceface
