@@ -10,6 +10,27 @@ endif()
 
 option(VOICEFACE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VOICEFACE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# Hardening builds (tests/fuzz/README.md). One clang build directory can serve both:
+#   cmake -S . -B build-asan -DCMAKE_CXX_COMPILER=clang++ -DVOICEFACE_SANITIZE=ON -DVOICEFACE_FUZZ=ON
+# SANITIZE: AddressSanitizer + UndefinedBehaviorSanitizer on every target of ours (libraries,
+# the program, tests, benchmarks); any UB report aborts. Third-party libraries (libtorch,
+# FFmpeg, ...) are not instrumented, but their memory calls go through ASan's allocator.
+# FUZZ: the libFuzzer targets of tests/fuzz (clang only); it implies SANITIZE, and every
+# target of ours also gets libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link)
+# so that the fuzzers see inside the readers. The coverage hooks are no-ops outside a fuzzer,
+# so the same build runs the test suite too.
+option(VOICEFACE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(VOICEFACE_FUZZ "Build the libFuzzer targets (clang; implies VOICEFACE_SANITIZE)" OFF)
+if(VOICEFACE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "VOICEFACE_FUZZ needs clang for libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+if(VOICEFACE_SANITIZE OR VOICEFACE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(VOICEFACE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # Warnings for our own targets only; third-party headers are included as SYSTEM.
 function(voiceface_warnings target)
@@ -38,8 +59,10 @@ add_subdirectory(src/mux)        # frames + AudioClip -> MP4 (H.264 + AAC)
 add_subdirectory(src/features)   # AudioClip -> Karras autocorrelation features
 add_subdirectory(src/model)      # networks, model file, AudioClip -> AuTrack predictor
 add_subdirectory(src/train)      # data sets, losses, trainer, evaluation metrics
-add_subdirectory(src/pipeline)   # render / make / compare jobs over the stages above
-add_subdirectory(src/cli)        # the voiceface executable
+add_subdirectory(src/pipeline)   # track sources, rendering to outputs (MP4, PNG frames, sheets)
+add_subdirectory(src/jobs)       # the job API: one function per command, batch included
+add_subdirectory(src/review)     # impression tests: blinded stimuli, the raters' page, scoring
+add_subdirectory(src/cli)        # the voiceface executable: arguments -> jobs, errors -> exit codes
 add_subdirectory(examples)       # helper programs of the examples (plots for the paper experiment)
 
 if(VOICEFACE_BUILD_TESTS)

@@ -9,6 +9,7 @@ extern "C" {
 #include <libavutil/dict.h>
 #include <libavutil/error.h>
 #include <libavutil/log.h>
+#include <libavutil/mem.h>
 #include <libswresample/swresample.h>
 }
 
@@ -16,6 +17,7 @@ extern "C" {
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -23,6 +25,7 @@ extern "C" {
 #include <optional>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "common/error.h"
 
@@ -102,12 +105,14 @@ public:
 
 // ---- the limits (decode.h) ----
 
+// A header's sample rate outside kMinSampleRate..kMaxSampleRate, or a channel count
+// outside 1..kMaxChannels (decode.h), is damage.
 void check_format(const fs::path& path, long long sample_rate, long long channels) {
   if (channels < 1 || channels > kMaxChannels)
-    fail(path, std::to_string(channels) + " channels (voiceface reads 1 to " + std::to_string(kMaxChannels) + ")");
+    fail(path, "unsupported channel count " + std::to_string(channels) + " (want 1 to " + std::to_string(kMaxChannels) + ")");
   if (sample_rate < kMinSampleRate || sample_rate > kMaxSampleRate)
-    fail(path, "sample rate of " + std::to_string(sample_rate) + " Hz (voiceface reads " + std::to_string(kMinSampleRate) +
-                   " to " + std::to_string(kMaxSampleRate) + " Hz; a damaged header, or not a recording)");
+    fail(path, "unsupported sample rate " + std::to_string(sample_rate) + " Hz (want " + std::to_string(kMinSampleRate) +
+                   " to " + std::to_string(kMaxSampleRate) + ")");
 }
 
 // Called before the clip grows to `samples`: an endless or enormous stream stops at the
@@ -119,14 +124,6 @@ void check_length(const fs::path& path, std::size_t samples, const AudioClip& cl
   fail(path, "too long: voiceface holds a clip in memory and reads at most " + std::to_string(kMaxSamples) +
                  " samples, " + hours + " hours at " + std::to_string(clip.sample_rate) + " Hz with " +
                  std::to_string(clip.channels) + (clip.channels == 1 ? " channel" : " channels") + "; cut it into parts");
-}
-
-// Room for what the header says the file holds, but never more than one float per byte
-// of the file (PCM and FLAC need fewer): a header claiming ten hours on a one-second file
-// must not make us reserve gigabytes.
-void reserve_for(AudioClip& clip, std::int64_t declared_samples, std::uintmax_t file_size) {
-  const auto cap = std::min<std::uintmax_t>(file_size, static_cast<std::uintmax_t>(kMaxSamples));
-  if (declared_samples > 0) clip.samples.reserve(static_cast<std::size_t>(std::min<std::uintmax_t>(declared_samples, cap)));
 }
 
 // A NaN, an infinity or an absurd value is damage, not sound (decode.h says why it is
@@ -153,11 +150,6 @@ void check_samples(const fs::path& path, const AudioClip& clip) {
 }
 
 // ---- what the file is, before any decoder sees it ----
-
-struct FileHead {
-  std::string magic;       // the first bytes, enough to recognise the container
-  std::uintmax_t size = 0;
-};
 
 // The channel count and sample rate a RIFF WAVE header declares, read by hand for the
 // message when libsndfile refuses the header (for 0 Hz it says only "SF_INFO struct
@@ -186,8 +178,8 @@ std::optional<std::pair<long long, long long>> declared_wav_format(const fs::pat
 }
 
 // Existence, type, size and readability, each with its own message; returns the first
-// bytes, enough to recognise the container, and the size.
-FileHead check_file_and_read_magic(const fs::path& path) {
+// bytes, enough to recognise the container.
+std::string check_file_and_read_magic(const fs::path& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (status.type() == fs::file_type::not_found) fail(path, "no such file");
@@ -203,7 +195,7 @@ FileHead check_file_and_read_magic(const fs::path& path) {
   std::array<char, 12> head{};
   const std::size_t got = std::fread(head.data(), 1, head.size(), file.get());
   if (got == 0 && std::ferror(file.get())) fail(path, std::string("cannot read: ") + std::strerror(errno));
-  return {std::string(head.data(), got), size};
+  return std::string(head.data(), got);
 }
 
 bool is_iso_media(const std::string& magic) { return magic.size() >= 8 && magic.compare(4, 4, "ftyp") == 0; }
@@ -222,9 +214,19 @@ bool is_sndfile_container(const std::string& magic) {
   return false;
 }
 
+// Reserves room for the frames a header announces. That count is only a hint, and a
+// damaged header may announce anything (a 122-byte WAV claimed 46 channels at 2 GHz, a
+// reservation of 2 GB), so the reservation stops at kReserveSamples (64 MiB of floats,
+// 5.8 minutes of 48 kHz stereo); longer audio grows the vector as it decodes.
+void reserve_announced(std::vector<float>& samples, std::int64_t frames, int channels) {
+  constexpr std::int64_t kReserveSamples = std::int64_t{1} << 24;
+  if (frames <= 0 || channels <= 0) return;
+  samples.reserve(static_cast<std::size_t>(std::min(frames, kReserveSamples / channels) * channels));
+}
+
 // ---- libsndfile: WAV, FLAC, Ogg, AIFF ----
 
-AudioClip decode_with_sndfile(const fs::path& path, std::uintmax_t file_size) {
+AudioClip decode_with_sndfile(const fs::path& path) {
   // Why an sf_open failed is kept in one process-wide slot (sf_error(nullptr)); the lock
   // keeps another thread's failure from overwriting ours before we read it.
   static std::mutex open_mutex;
@@ -253,7 +255,7 @@ AudioClip decode_with_sndfile(const fs::path& path, std::uintmax_t file_size) {
   clip.channels = info.channels;
   // The header's length is only a hint (it may overstate a truncated file), so it sizes
   // the reservation but not the read, which goes on until the data runs out.
-  reserve_for(clip, info.frames > 0 ? std::min<sf_count_t>(info.frames, kMaxSamples) * info.channels : 0, file_size);
+  reserve_announced(clip.samples, info.frames, info.channels);
 
   constexpr sf_count_t kChunkFrames = 16384;
   std::vector<float> chunk(static_cast<std::size_t>(kChunkFrames * info.channels));
@@ -322,7 +324,7 @@ private:
   int input_format_ = -1;
 };
 
-AudioClip decode_with_ffmpeg(const fs::path& path, const FileHead& head) {
+AudioClip decode_with_ffmpeg(const fs::path& path, const std::string& magic) {
   // "file:" so that a name with a colon ("take:2.mp3") is not taken for a protocol, and
   // only the file protocol, so that a playlist cannot make us open URLs.
   const std::string url = "file:" + path.string();
@@ -330,7 +332,7 @@ AudioClip decode_with_ffmpeg(const fs::path& path, const FileHead& head) {
   av_dict_set(&options.entries, "protocol_whitelist", "file", 0);
   AVFormatContext* raw_format = nullptr;
   int rc = avformat_open_input(&raw_format, url.c_str(), nullptr, &options.entries);
-  if (rc < 0 && is_iso_media(head.magic))
+  if (rc < 0 && is_iso_media(magic))
     fail(path, "truncated or damaged MP4/M4A: its index (the 'moov' box, which most encoders write last) is missing "
                "or unreadable (FFmpeg: " + av_error_text(rc) + ")");
   if (rc < 0) fail(path, "not an audio file, or its header is damaged (FFmpeg: " + av_error_text(rc) + ")");
@@ -365,9 +367,9 @@ AudioClip decode_with_ffmpeg(const fs::path& path, const FileHead& head) {
 
   AudioClip clip;
   clip.source = path.string();
-  if (stream->duration > 0 && codec->sample_rate > 0 && codec->ch_layout.nb_channels > 0) {
-    const std::int64_t expected = av_rescale_q(stream->duration, stream->time_base, AVRational{1, codec->sample_rate});
-    if (expected > 0 && expected < kMaxSamples) reserve_for(clip, expected * codec->ch_layout.nb_channels, head.size);
+  if (stream->duration > 0 && codec->sample_rate > 0) {
+    reserve_announced(clip.samples, av_rescale_q(stream->duration, stream->time_base, AVRational{1, codec->sample_rate}),
+                      codec->ch_layout.nb_channels);
   }
 
   const PacketPtr packet(av_packet_alloc());
@@ -417,24 +419,27 @@ AudioClip decode_with_ffmpeg(const fs::path& path, const FileHead& head) {
 
 }  // namespace
 
-void quiet_libav_logging() {
+void configure_libav() {
   static std::once_flag once;
-  std::call_once(once, [] { av_log_set_level(AV_LOG_QUIET); });
+  std::call_once(once, [] {
+    av_log_set_level(AV_LOG_QUIET);
+    av_max_alloc(kLibavMaxAlloc);
+  });
 }
 
 namespace {
 
 AudioClip decode_any(const fs::path& path) {
-  const FileHead head = check_file_and_read_magic(path);
-  if (!is_sndfile_container(head.magic)) return decode_with_ffmpeg(path, head);
+  const std::string magic = check_file_and_read_magic(path);
+  if (!is_sndfile_container(magic)) return decode_with_ffmpeg(path, magic);
   try {
-    return decode_with_sndfile(path, head.size);
+    return decode_with_sndfile(path);
   } catch (const SndfileCannotDecode& sndfile_error) {
     // A container libsndfile knows carrying a codec it does not (MP3 in WAV, Speex in
     // Ogg), or a stream it gives up on: FFmpeg may still read it. If not, the libsndfile
     // message says what is wrong.
     try {
-      return decode_with_ffmpeg(path, head);
+      return decode_with_ffmpeg(path, magic);
     } catch (const InputError&) {
       throw InputError(sndfile_error.what());
     }
@@ -444,7 +449,7 @@ AudioClip decode_any(const fs::path& path) {
 }  // namespace
 
 AudioClip decode_audio(const fs::path& path) {
-  quiet_libav_logging();
+  configure_libav();
   AudioClip clip = decode_any(path);
   check_samples(path, clip);
   return clip;

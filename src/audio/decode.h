@@ -33,19 +33,26 @@
 //
 // Limits (InputError beyond them, checked before or while decoding, so that a lying header
 // or an endless stream costs neither time nor memory):
-//  - sample rate kMinSampleRate to kMaxSampleRate Hz: a header claiming 0 Hz, 1 Hz (a
-//    1-second file would become a 13-hour video) or 10 MHz is refused;
+//  - sample rate kMinSampleRate..kMaxSampleRate (1 kHz to 768 kHz, from below telephone
+//    speech to above studio masters): such a header is damaged, and the 16 kHz analysis
+//    signal of a "1 Hz" file would hold 16000 samples for each of its own (and its video,
+//    13 hours for a 1-second file);
 //  - 1 to kMaxChannels channels (libsndfile's own limit);
 //  - at most kMaxSamples samples in all channels together: 4 GiB as float, 6.2 hours of
 //    48 kHz mono, 3.1 hours of 48 kHz stereo. The clip is held in memory whole.
-//  A header's claimed length never sizes an allocation beyond one float per byte of the
-//  file, so "10 hours" on a 1-second file reads the 1 second, quickly.
+//  A header's claimed length is only a hint: "10 hours" on a 1-second file reads the
+//  1 second, and reserves at most 64 MiB on its word.
 //
 // Every failure is a voiceface::InputError whose message is "<path>: <problem>", e.g.
 // "take.wav: corrupt or truncated header (libsndfile: Error in WAV file. No 'data' chunk
 // marker.)". decode_audio may be called from several threads at once.
 // libav's own logging is turned off for the whole process on first use (av_log is global),
 // so that decoding never prints to stderr; the problems go into the exception instead.
+// On first use, too, libav's single allocations are capped at kLibavMaxAlloc for the whole
+// process (av_max_alloc is global): FFmpeg's demuxers allocate what a header declares, e.g.
+// a WAV's LIST/INFO tag of 1.4 GB in a 500-byte file, before finding the file too short;
+// capped, such a header fails (an InputError) instead of taking the memory.
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 
@@ -53,17 +60,22 @@
 
 namespace voiceface {
 
-inline constexpr int kMinSampleRate = 4000;
+// Decodes the whole file. The clip's source is the path as given.
+AudioClip decode_audio(const std::filesystem::path& path);
+
+inline constexpr int kMinSampleRate = 1000;
 inline constexpr int kMaxSampleRate = 768000;
 inline constexpr int kMaxChannels = 1024;
 inline constexpr std::int64_t kMaxSamples = std::int64_t{1} << 30;
 inline constexpr float kMaxSampleMagnitude = 1000.0f;
 
-// Decodes the whole file. The clip's source is the path as given.
-AudioClip decode_audio(const std::filesystem::path& path);
+// The largest single libav allocation (256 MiB). Far above any buffer the product needs
+// (a 8192x8192 video frame's largest plane is 64 MiB, audio packets and frames are KBs).
+inline constexpr std::size_t kLibavMaxAlloc = std::size_t{256} << 20;
 
-// Silences libav's av_log for the whole process (idempotent). decode_audio calls it; other
-// stages that use libav may call it too, before their first libav call.
-void quiet_libav_logging();
+// Silences libav's av_log and caps its allocations at kLibavMaxAlloc, for the whole process
+// (idempotent). decode_audio calls it; other stages that use libav may call it too, before
+// their first libav call.
+void configure_libav();
 
 }  // namespace voiceface

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <set>
 #include <system_error>
 #include <utility>
 
@@ -128,6 +129,36 @@ void move_into_place(const fs::path& from, const fs::path& to, Overwrite overwri
   std::error_code ec;
   fs::rename(from, to, ec);
   if (ec) throw OutputError(file_message(to.string(), "cannot move finished file into place: " + ec.message()));
+}
+
+void check_outputs(const std::vector<PlannedOutput>& outputs, Overwrite overwrite) {
+  std::set<fs::path> seen;
+  for (const PlannedOutput& output : outputs) {
+    if (!seen.insert(fs::absolute(output.path).lexically_normal()).second)
+      throw UsageError(file_message(output.path.string(), "named as two different outputs"));
+    if (!output.directory) {
+      AtomicOutput probe(output.path, overwrite);  // exactly the checks a real write makes
+      continue;
+    }
+    std::error_code ec;
+    if (fs::exists(output.path, ec)) {
+      if (!fs::is_directory(output.path, ec))
+        throw OutputError(file_message(output.path.string(), "exists and is not a directory"));
+      if (!fs::is_empty(output.path, ec) && overwrite == Overwrite::refuse)
+        throw OutputError(file_message(output.path.string(), "is not empty (pass --overwrite to replace its frames)"));
+    }
+    ensure_writable_directory(output.path.has_parent_path() ? output.path.parent_path() : fs::path("."), false);
+  }
+}
+
+void check_outputs_are_not_inputs(const std::vector<PlannedOutput>& outputs, const std::vector<fs::path>& inputs) {
+  for (const PlannedOutput& output : outputs)
+    for (const fs::path& input : inputs) {
+      std::error_code ec;  // false, not an error, when either does not exist
+      if (!input.empty() && fs::equivalent(input, output.path, ec))
+        throw OutputError(file_message(output.path.string(), "is also an input of this command (" + input.string() +
+                                                                 "); write the output elsewhere"));
+    }
 }
 
 }  // namespace voiceface

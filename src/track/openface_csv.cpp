@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <optional>
@@ -304,6 +305,14 @@ AuTrack read_openface_csv(const fs::path& path) {
                  " is not a finite number");
     return *v;
   };
+  // Confidence and intensities are kept as float: a double beyond float's range (1e39)
+  // would become infinite, which no later stage can draw or write.
+  const auto single = [&](std::size_t col) {
+    const double v = number(col);
+    if (std::abs(v) > std::numeric_limits<float>::max())
+      throw fail("column " + quoted_excerpt(column_names[col]) + ": " + quoted_excerpt(fields[col]) + " is out of range");
+    return static_cast<float>(v);
+  };
   int blank_line = 0;  // a blank line seen; harmless at the end, damage with data after it
   while (auto line = reader.next()) {
     line_number = reader.line_number();
@@ -336,8 +345,8 @@ AuTrack read_openface_csv(const fs::path& path) {
       ok = s == 1;
     }
     valid.push_back(ok ? 1 : 0);
-    confidence.push_back(confidence_col ? static_cast<float>(number(*confidence_col)) : 1.0f);
-    for (std::size_t col : au_cols) values.push_back(static_cast<float>(number(col)));
+    confidence.push_back(confidence_col ? single(*confidence_col) : 1.0f);
+    for (std::size_t col : au_cols) values.push_back(single(col));
   }
   if (timestamps.empty()) throw InputError(file_message(name, "no frames after the header"));
 

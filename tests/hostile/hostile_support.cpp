@@ -43,7 +43,7 @@ const fs::path& corpus() {
   return dir;
 }
 
-BackgroundRun::BackgroundRun(const RunSpec& spec) : spec_(spec) {
+BoundedBackgroundRun::BoundedBackgroundRun(const RunSpec& spec) : spec_(spec) {
   io_ = fs::temp_directory_path() / ("voiceface-run-" + std::to_string(::getpid()) + "-" +
                                      std::to_string(static_cast<long long>(now_seconds() * 1e6)));
   fs::create_directories(io_);
@@ -88,7 +88,7 @@ BackgroundRun::BackgroundRun(const RunSpec& spec) : spec_(spec) {
   }
 }
 
-BackgroundRun::~BackgroundRun() {
+BoundedBackgroundRun::~BoundedBackgroundRun() {
   if (pid_ > 0) {
     ::kill(-pid_, SIGKILL);
     ::waitpid(pid_, nullptr, 0);
@@ -97,14 +97,14 @@ BackgroundRun::~BackgroundRun() {
   fs::remove_all(io_, ec);
 }
 
-bool BackgroundRun::running() {
+bool BoundedBackgroundRun::running() {
   if (pid_ <= 0) return false;
   siginfo_t info{};
   // WNOWAIT: look without reaping, so that finish() still gets the status and rusage.
   return ::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == 0;
 }
 
-BoundedRun BackgroundRun::finish() {
+BoundedRun BoundedBackgroundRun::finish() {
   BoundedRun run;
   int status = 0;
   rusage usage{};
@@ -125,12 +125,12 @@ BoundedRun BackgroundRun::finish() {
   run.seconds = now_seconds() - started_;
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   run.max_resident_kb = usage.ru_maxrss;
-  if (spec_.stdout_file.empty()) run.out = read_file(io_ / "stdout");
-  run.err = read_file(io_ / "stderr");
+  if (spec_.stdout_file.empty()) run.out = read_text(io_ / "stdout");
+  run.err = read_text(io_ / "stderr");
   return run;
 }
 
-BoundedRun run_bounded(const RunSpec& spec) { return BackgroundRun(spec).finish(); }
+BoundedRun run_bounded(const RunSpec& spec) { return BoundedBackgroundRun(spec).finish(); }
 
 std::string describe_run(const RunSpec& spec, const BoundedRun& run) {
   std::string text = "voiceface";

@@ -46,12 +46,12 @@ struct BoundedRun {
 BoundedRun run_bounded(const RunSpec& spec);
 
 // Starts the run and returns while it goes on; finish() waits for it (within the bounds).
-class BackgroundRun {
+class BoundedBackgroundRun {
 public:
-  explicit BackgroundRun(const RunSpec& spec);
-  ~BackgroundRun();  // kills it if finish() was not called
-  BackgroundRun(const BackgroundRun&) = delete;
-  BackgroundRun& operator=(const BackgroundRun&) = delete;
+  explicit BoundedBackgroundRun(const RunSpec& spec);
+  ~BoundedBackgroundRun();  // kills it if finish() was not called
+  BoundedBackgroundRun(const BoundedBackgroundRun&) = delete;
+  BoundedBackgroundRun& operator=(const BoundedBackgroundRun&) = delete;
   bool running();
   BoundedRun finish();
 

@@ -8,7 +8,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <functional>
 #include <map>
 #include <thread>
 
@@ -21,6 +20,11 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string in_corpus(const std::string& name) { return (corpus() / name).string(); }
+
+std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
 
 // Options every run gets: one thread (the machine is shared; the results do not depend on
 // it) and no progress output, so that stderr holds the error line alone.
@@ -142,7 +146,7 @@ void expect_made(const RunSpec& spec, const BoundedRun& run, Command command, co
   ASSERT_EQ(run.exit_code, 0) << describe_run(spec, run);
   if (command == Command::predict) {
     ASSERT_EQ(list_tree(out), std::vector<std::string>{"track.csv"});
-    const std::string text = read_file(out / "track.csv");
+    const std::string text = read_text(out / "track.csv");
     const auto rows = std::count(text.begin(), text.end(), '\n') - 1;  // after the header
     EXPECT_GE(rows, want.min_frames) << text.substr(0, 500);
     EXPECT_LE(rows, want.max_frames) << text.substr(0, 500);
@@ -204,9 +208,9 @@ std::vector<HostileCase> audio_cases() {
        refused("sample 9600 (at 0.200 s, channel 1 of 1) is +infinity")},
       {"FloatHuge", Kind::audio, "audio-float-huge.wav", refused("sample 4800 (at 0.100 s, channel 1 of 1) is 1e+30")},
       {"OneSample", Kind::audio, "audio-one-sample.wav", works(1, 1)},
-      {"SampleRate0Hz", Kind::audio, "audio-rate-0hz.wav", refused("sample rate of 0 Hz")},
-      {"SampleRate1Hz", Kind::audio, "audio-rate-1hz.wav", refused("sample rate of 1 Hz")},
-      {"SampleRate10MHz", Kind::audio, "audio-rate-10mhz.wav", refused("sample rate of 10000000 Hz")},
+      {"SampleRate0Hz", Kind::audio, "audio-rate-0hz.wav", refused("unsupported sample rate 0 Hz")},
+      {"SampleRate1Hz", Kind::audio, "audio-rate-1hz.wav", refused("unsupported sample rate 1 Hz")},
+      {"SampleRate10MHz", Kind::audio, "audio-rate-10mhz.wav", refused("unsupported sample rate 10000000 Hz")},
       // More channels than AAC carries: the video's sound is their mean, in mono.
       {"ThirtyTwoChannels", Kind::audio, "audio-32-channels.wav", works(12, 12, 1)},
       {"HeaderClaimsTenHours", Kind::audio, "audio-claims-10-hours.wav", works(30, 30)},
@@ -239,7 +243,7 @@ std::vector<HostileCase> model_cases() {
       {"ModelOtherArchitecture", Kind::model, "model-other-architecture.vfm",
        refused("holds 34 tensors, the cnn-bilstm network has 24")},
       {"ModelAbsurdShape", Kind::model, "model-absurd-shape.vfm",
-       refused("unsupported model: feature frames of 2000000000 samples")},
+       refused("unsupported model: feature frame_samples is 2000000000")},
       {"ModelHugeHeaderClaim", Kind::model, "model-huge-header-claim.vfm", refused("truncated")},
       {"ModelSparse16GiB", Kind::model, "model-sparse-16gib.vfm", refused("a voiceface model is at most 256 MiB")},
       {"ModelText", Kind::model, "model-text.vfm", refused("not a voiceface model")},
@@ -407,8 +411,8 @@ TEST(HostileOutputs, FullFileSystemKeepsTheFileItWasToReplace) {
     EXPECT_EQ(run.exit_code, 4) << describe_run(spec, run);
     EXPECT_NE(run.err.find("No space left on device"), std::string::npos) << describe_run(spec, run);
   }
-  EXPECT_EQ(read_file(full.path() / "face.mp4"), old_video);
-  EXPECT_EQ(read_file(full.path() / "track.csv"), old_track);
+  EXPECT_EQ(read_text(full.path() / "face.mp4"), old_video);
+  EXPECT_EQ(read_text(full.path() / "track.csv"), old_track);
   EXPECT_EQ(list_tree(full.path()), (std::vector<std::string>{"face.mp4", "filler", "track.csv"}));
 }
 
@@ -430,7 +434,7 @@ TEST(HostileOutputs, StdoutThatCannotBeWritten) {
 std::map<std::string, std::string> snapshot(const fs::path& root) {
   std::map<std::string, std::string> files;
   for (const auto& name : list_tree(root))
-    files[name] = name.back() == '/' ? "" : read_file(root / name);
+    files[name] = name.back() == '/' ? "" : read_text(root / name);
   return files;
 }
 
@@ -474,7 +478,7 @@ TEST(HostileOutputSafety, TwoInputsWithOneName) {
                               "--out-dir", (root / "D").string()});
   const BoundedRun run = run_bounded(spec);
   EXPECT_EQ(run.exit_code, 2) << describe_run(spec, run);
-  EXPECT_NE(run.err.find("would both be written to " + (root / "D" / "take.mp4").string()), std::string::npos)
+  EXPECT_NE(run.err.find("would both write " + (root / "D" / "take.mp4").string()), std::string::npos)
       << describe_run(spec, run);
   EXPECT_FALSE(fs::exists(root / "D"));
 }
@@ -502,22 +506,25 @@ TEST(HostileOutputSafety, OutputThatIsAnInput) {
 }
 
 // Without --overwrite nothing that exists is replaced, whichever output it is: exit code
-// 4, the file unchanged byte for byte, and nothing else left beside it.
+// 4 (a batch skips the input instead: exit 0), the file unchanged byte for byte, and
+// nothing else left beside it.
 TEST(HostileOutputSafety, ExistingOutputsAreKeptWithoutOverwrite) {
   const std::string speech = in_corpus("speech.wav"), track = in_corpus("speech.csv");
+  const std::vector<std::string> render = {"render", "--audio", speech, "--track", track};
   struct Case {
-    std::string existing;  // in the output directory
-    std::function<std::vector<std::string>(const fs::path&)> args;
+    std::string existing;            // in the output directory D
+    std::vector<std::string> args;   // "D/" stands for it
+    int exit_code = 4;
   };
   const std::vector<Case> cases = {
-      {"face.mp4", [&](const fs::path& d) { return std::vector<std::string>{"render", "--audio", speech, "--track", track, "-o", (d / "face.mp4").string()}; }},
-      {"sheet.png", [&](const fs::path& d) { return std::vector<std::string>{"render", "--audio", speech, "--track", track, "--contact-sheet", (d / "sheet.png").string()}; }},
-      {"frames/frame_000001.png", [&](const fs::path& d) { return std::vector<std::string>{"render", "--audio", speech, "--track", track, "--png-dir", (d / "frames").string()}; }},
-      {"face.mp4", [&](const fs::path& d) { return std::vector<std::string>{"make", speech, "-o", (d / "face.mp4").string()}; }},
-      {"speech.mp4", [&](const fs::path& d) { return std::vector<std::string>{"make", speech, "--out-dir", d.string()}; }},
-      {"saved.csv", [&](const fs::path& d) { return std::vector<std::string>{"make", speech, "-o", (d / "face.mp4").string(), "--save-track", (d / "saved.csv").string()}; }},
-      {"track.csv", [&](const fs::path& d) { return std::vector<std::string>{"predict", speech, "-o", (d / "track.csv").string()}; }},
-      {"compare.mp4", [&](const fs::path& d) { return std::vector<std::string>{"compare", "--audio", speech, "--track", "O=" + track, "-o", (d / "compare.mp4").string()}; }},
+      {"face.mp4", joined(render, {"-o", "D/face.mp4"})},
+      {"sheet.png", joined(render, {"--contact-sheet", "D/sheet.png"})},
+      {"frames/frame_000001.png", joined(render, {"--png-dir", "D/frames"})},
+      {"face.mp4", {"make", speech, "-o", "D/face.mp4"}},
+      {"saved.csv", {"make", speech, "-o", "D/face.mp4", "--save-track", "D/saved.csv"}},
+      {"speech.mp4", {"make", speech, "--out-dir", "D/"}, 0},
+      {"track.csv", {"predict", speech, "-o", "D/track.csv"}},
+      {"compare.mp4", {"compare", "--audio", speech, "--track", "O=" + track, "-o", "D/compare.mp4"}},
   };
   for (const auto& c : cases) {
     ScratchDir out;
@@ -526,10 +533,13 @@ TEST(HostileOutputSafety, ExistingOutputsAreKeptWithoutOverwrite) {
     write_text(existing, "the user's own " + c.existing);
     const auto before = snapshot(out.path());
     RunSpec spec;
-    spec.args = voiceface_args(c.args(out.path()));
+    for (const auto& a : c.args) spec.args.push_back(a.rfind("D/", 0) == 0 ? (out / a.substr(2)).string() : a);
+    spec.args = voiceface_args(spec.args);
     const BoundedRun run = run_bounded(spec);
-    EXPECT_EQ(run.exit_code, 4) << describe_run(spec, run);
-    EXPECT_NE(run.err.find("--overwrite"), std::string::npos) << describe_run(spec, run);
+    EXPECT_EQ(run.exit_code, c.exit_code) << describe_run(spec, run);
+    if (c.exit_code == 4) {
+      EXPECT_NE(run.err.find("--overwrite"), std::string::npos) << describe_run(spec, run);
+    }
     EXPECT_TRUE(snapshot(out.path()) == before) << describe_run(spec, run);
   }
 }
@@ -557,7 +567,7 @@ TEST(HostileOutputSafety, OutputThatAppearsDuringTheRunIsKept) {
   // A whole take (3.4 s): seconds of encoding after the temporary file appears.
   spec.args = voiceface_args({"render", "--audio", ravdess_takes().front().audio.string(), "--track",
                               ravdess_takes().front().labels.string(), "-o", (out / "face.mp4").string()});
-  BackgroundRun background(spec);
+  BoundedBackgroundRun background(spec);
   bool planted = false;
   while (!planted && background.running()) {
     for (const auto& name : list_tree(out.path()))
@@ -569,7 +579,7 @@ TEST(HostileOutputSafety, OutputThatAppearsDuringTheRunIsKept) {
   ASSERT_TRUE(planted) << "the run ended before its temporary file was seen\n" << describe_run(spec, run);
   EXPECT_EQ(run.exit_code, 4) << describe_run(spec, run);
   EXPECT_NE(run.err.find((out / "face.mp4").string() + ": already exists"), std::string::npos) << describe_run(spec, run);
-  EXPECT_EQ(read_file(out / "face.mp4"), "written by someone else meanwhile");
+  EXPECT_EQ(read_text(out / "face.mp4"), "written by someone else meanwhile");
   EXPECT_EQ(list_tree(out.path()), std::vector<std::string>{"face.mp4"});
 }
 
@@ -590,8 +600,8 @@ TEST(HostileOutputSafety, FailedRunKeepsTheFileItWasToReplace) {
     const BoundedRun run = run_bounded(spec);
     EXPECT_EQ(run.exit_code, 3) << describe_run(spec, run);
   }
-  EXPECT_EQ(read_file(out / "face.mp4"), "an older video");
-  EXPECT_EQ(read_file(out / "track.csv"), "an older track");
+  EXPECT_EQ(read_text(out / "face.mp4"), "an older video");
+  EXPECT_EQ(read_text(out / "track.csv"), "an older track");
   EXPECT_EQ(list_tree(out.path()), (std::vector<std::string>{"face.mp4", "track.csv"}));
 }
 
