@@ -6,12 +6,11 @@
 #include <cstdlib>
 
 #include "common/error.h"
+#include "track/shape.h"
 
 namespace voiceface::render {
 
 namespace {
-
-constexpr double kBlinkPeriod = 60.0 / BlinkSchedule::kBlinksPerMinute;
 
 // splitmix64: a tiny, well-mixed hash, identical on every platform (std::
 // distributions are not), so a seed gives the same blinks everywhere.
@@ -101,18 +100,30 @@ RigGains parse_gains(const std::vector<std::string>& specs) {
 
 // ---------------------------------------------------------------- blinks
 
+BlinkSchedule::BlinkSchedule(std::uint64_t seed, double per_minute)
+    : seed_(seed),
+      per_minute_(per_minute),
+      period_(per_minute > 0 ? 60.0 / per_minute : 0.0),
+      // kJitterSeconds x (kBlinksPerMinute / rate): exactly 1.2 s at the default rate.
+      jitter_(per_minute > 0 ? kJitterSeconds * (kBlinksPerMinute / per_minute) : 0.0) {
+  if (!std::isfinite(per_minute) || per_minute < 0 || per_minute > kMaxBlinksPerMinute)
+    throw UsageError("blink rate must be between 0 and " + std::to_string(static_cast<int>(kMaxBlinksPerMinute)) +
+                     " a minute");
+}
+
 Blink BlinkSchedule::blink(std::int64_t k) const {
-  const double jitter = (2 * unit(seed_, k, 1) - 1) * kJitterSeconds;
+  const double jitter = (2 * unit(seed_, k, 1) - 1) * jitter_;
   const double duration = kMinDuration + unit(seed_, k, 2) * (kMaxDuration - kMinDuration);
-  return {(static_cast<double>(k) + 0.5) * kBlinkPeriod + jitter, duration};
+  return {(static_cast<double>(k) + 0.5) * period_ + jitter, duration};
 }
 
 std::vector<Blink> BlinkSchedule::blinks_between(double from, double to) const {
   std::vector<Blink> out;
-  // Blink k starts within kJitter of its grid point, so only a few k can overlap.
+  if (period_ <= 0) return out;
+  // Blink k starts within the jitter of its grid point, so only a few k can overlap.
   const auto first = static_cast<std::int64_t>(
-      std::max(0.0, std::floor((from - kJitterSeconds - kMaxDuration) / kBlinkPeriod - 0.5)));
-  const auto last = static_cast<std::int64_t>(std::ceil((to + kJitterSeconds) / kBlinkPeriod));
+      std::max(0.0, std::floor((from - jitter_ - kMaxDuration) / period_ - 0.5)));
+  const auto last = static_cast<std::int64_t>(std::ceil((to + jitter_) / period_));
   for (std::int64_t k = first; k <= last; ++k) {
     const Blink b = blink(k);
     if (b.start < to && b.start + b.duration > from) out.push_back(b);
@@ -138,7 +149,17 @@ double BlinkSchedule::closure_at(FrameRate rate, std::int64_t frame) const {
 
 // ---------------------------------------------------------------- the rig
 
-float eye_closure_from_au45(float intensity) { return std::clamp((intensity - 0.5f) / 1.5f, 0.0f, 1.0f); }
+float eye_closure_from_au45(float intensity) { return ::voiceface::eye_closure_from_au45(intensity); }
+
+AuTrack with_procedural_blinks(const AuTrack& track, const BlinkSchedule& blinks) {
+  std::size_t au45 = 0;
+  AuTrack out = with_au(track, "AU45", &au45);
+  for (std::int64_t f = 0; f < out.frames(); ++f) {
+    const auto closure = static_cast<float>(blinks.closure_at(out.rate(), f));
+    out.set_value(f, au45, closure > 0 ? au45_for_eye_closure(closure) : 0.0f);
+  }
+  return out;
+}
 
 FaceParams rig(const AuTrack& track, std::int64_t frame, const RigGains& gains, const BlinkSchedule& blinks) {
   FaceParams p;

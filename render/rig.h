@@ -52,10 +52,11 @@ private:
 // Throws UsageError quoting the bad spec.
 RigGains parse_gains(const std::vector<std::string>& specs);
 
-// Natural blinks for tracks that carry no AU45: about 17.5 a minute at irregular
-// intervals (1.0 to 5.8 s apart), each 100-150 ms long, fully determined by the seed.
-// Blink k starts near (k + 0.5) * 60/17.5 s, jittered by up to 1.2 s either way, so any
-// blink is found in O(1) without state and the schedule is the same at every frame rate.
+// Natural blinks for tracks that carry no AU45: by default about 17.5 a minute at
+// irregular intervals (1.0 to 5.8 s apart), each 100-150 ms long, fully determined by the
+// seed. Blink k starts near (k + 0.5) * 60/rate s, jittered by up to 0.35 of that period
+// either way (1.2 s at 17.5 a minute), so blinks never overlap, any blink is found in O(1)
+// without state, and the schedule is the same at every frame rate. A rate of 0 never blinks.
 struct Blink {
   double start = 0;     // seconds
   double duration = 0;  // seconds
@@ -63,7 +64,8 @@ struct Blink {
 
 class BlinkSchedule {
 public:
-  explicit BlinkSchedule(std::uint64_t seed) : seed_(seed) {}
+  // `per_minute` 0 .. kMaxBlinksPerMinute; UsageError otherwise.
+  explicit BlinkSchedule(std::uint64_t seed, double per_minute = kBlinksPerMinute);
 
   // The k-th blink (k >= 0), in start order.
   Blink blink(std::int64_t k) const;
@@ -76,14 +78,27 @@ public:
   // closure() over frame n's interval [n/rate, (n+1)/rate).
   double closure_at(FrameRate rate, std::int64_t frame) const;
 
+  double per_minute() const { return per_minute_; }
+
   static constexpr double kBlinksPerMinute = 17.5;
-  static constexpr double kJitterSeconds = 1.2;
+  static constexpr double kMaxBlinksPerMinute = 60.0;
+  static constexpr double kJitterSeconds = 1.2;  // at kBlinksPerMinute; it scales with the period
   static constexpr double kMinDuration = 0.100;
   static constexpr double kMaxDuration = 0.150;
 
 private:
   std::uint64_t seed_;
+  double per_minute_;
+  double period_;  // seconds between blinks' grid points
+  double jitter_;  // seconds either way
 };
+
+// `track` with its AU45 column (added if it lacks one) replaced by `blinks`' eye closure
+// at each frame's interval, written as the AU45 intensity that closes the eyes that far
+// (au45_for_eye_closure, track/shape.h), or 0 between blinks. The rig then shows the same
+// blinks from the track alone, and exports (ARKit eyeBlink, Live2D ParamEyeLOpen) carry
+// them too.
+AuTrack with_procedural_blinks(const AuTrack& track, const BlinkSchedule& blinks);
 
 // The face at `frame` of `track`. Intensities are clamped to 0-5, multiplied by the AU's
 // gain and clamped to 0-5 again before mapping. Frames past the end hold the last frame
@@ -93,7 +108,8 @@ private:
 FaceParams rig(const AuTrack& track, std::int64_t frame, const RigGains& gains, const BlinkSchedule& blinks);
 
 // The AU45 mapping on its own: OpenFace's AU45 rests around 0-0.7 and peaks at 2-3.5 in
-// a blink, so closure starts at 0.5 and is complete at 2.0 (after the gain).
+// a blink, so closure starts at 0.5 and is complete at 2.0 (after the gain). The curve
+// itself lives in track/shape.h, shared with the exports.
 float eye_closure_from_au45(float intensity);
 
 }  // namespace voiceface::render

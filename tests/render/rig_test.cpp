@@ -204,5 +204,37 @@ TEST(BlinkSchedule, TracksWithoutAu45BlinkProcedurallyFromFrameTimes) {
   EXPECT_GT(blinks.size(), 20u);  // 100 s of track
 }
 
+TEST(BlinkSchedule, RateIsAKnob) {
+  for (const double rate : {6.0, 17.5, 30.0, 60.0}) {
+    const BlinkSchedule schedule(4, rate);
+    const auto blinks = schedule.blinks_between(0, 600);
+    EXPECT_NEAR(static_cast<double>(blinks.size()) / 10, rate, 0.05 * rate + 0.2) << rate;
+    for (std::size_t i = 1; i < blinks.size(); ++i)  // never two at once, however fast
+      ASSERT_GT(blinks[i].start, blinks[i - 1].start + blinks[i - 1].duration) << rate;
+  }
+  // The default rate is the schedule it always was: the seed alone decides.
+  const auto a = BlinkSchedule(9).blinks_between(0, 60), b = BlinkSchedule(9, 17.5).blinks_between(0, 60);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].start, b[i].start);
+  EXPECT_TRUE(BlinkSchedule(9, 0).blinks_between(0, 600).empty());
+  EXPECT_THROW(BlinkSchedule(9, -1), UsageError);
+  EXPECT_THROW(BlinkSchedule(9, 61), UsageError);
+}
+
+TEST(BlinkSchedule, BakedIntoAu45TheRigShowsTheSameBlinks) {
+  const FrameRate ntsc{30000, 1001};
+  const AuTrack track = constant_track({{"AU12", 1.0f}}, 900, ntsc);
+  const BlinkSchedule schedule(5, 25);
+  const AuTrack baked = with_procedural_blinks(track, schedule);
+  ASSERT_TRUE(baked.has("AU45"));
+  const BlinkSchedule unused(77);  // the baked AU45 wins over any schedule
+  int closed = 0;
+  for (std::int64_t f = 0; f < track.frames(); ++f) {
+    ASSERT_NEAR(rig(baked, f, {}, unused).eye_closure, rig(track, f, {}, schedule).eye_closure, 1e-6f) << f;
+    closed += rig(baked, f, {}, unused).eye_closure == 1.0f;
+  }
+  EXPECT_GE(closed, 8);  // 30 s at 25 a minute
+}
+
 }  // namespace
 }  // namespace voiceface::render
