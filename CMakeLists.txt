@@ -32,7 +32,8 @@ find_package(nlohmann_json 3 REQUIRED)
 # ---- the pipeline, one library per stage; lower stages never include higher ones ----
 add_subdirectory(src/common)     # errors, rational time, progress, atomic output files
 add_subdirectory(src/audio)      # AudioClip: decode any file, resample for analysis
-add_subdirectory(src/track)      # AuTrack: OpenFace CSV read/write, gaps, retiming
+add_subdirectory(src/track)      # AuTrack: OpenFace CSV read/write, gaps, retiming, shaping
+add_subdirectory(src/exports)    # AuTrack -> Rhubarb cues, ARKit blendshapes, Live2D curves
 add_subdirectory(render)         # AuTrack frame -> cartoon face image (OpenCV only)
 add_subdirectory(src/mux)        # frames + AudioClip -> MP4 (H.264 + AAC)
 add_subdirectory(src/features)   # AudioClip -> Karras autocorrelation features

@@ -23,7 +23,7 @@ function(voiceface_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(area common audio track render mux features model train pipeline jobs cli)
+foreach(area common audio track exports render mux features model train pipeline jobs cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

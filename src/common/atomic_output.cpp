@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 #include <random>
 #include <set>
 #include <system_error>
@@ -51,6 +54,16 @@ void AtomicOutput::commit() {
   fs::rename(temp_, target_, ec);
   if (ec) throw OutputError(file_message(target_.string(), "cannot move finished file into place: " + ec.message()));
   committed_ = true;
+}
+
+void write_file_atomically(const fs::path& path, Overwrite overwrite, const std::function<void(std::ostream&)>& write) {
+  AtomicOutput output(path, overwrite);
+  std::ofstream file(output.temp_path(), std::ios::binary);
+  if (!file) throw OutputError(file_message(path.string(), std::string("cannot create: ") + std::strerror(errno)));
+  write(file);
+  file.close();
+  if (!file) throw OutputError(file_message(path.string(), "writing failed (disk full?)"));
+  output.commit();
 }
 
 void check_outputs(const std::vector<PlannedOutput>& outputs, Overwrite overwrite) {

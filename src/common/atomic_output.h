@@ -3,6 +3,8 @@
 // beside the target, then rename over the target on success. If the writer fails or
 // throws, the destructor removes the temporary and the target is left as it was.
 #include <filesystem>
+#include <functional>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -32,6 +34,12 @@ private:
   std::filesystem::path temp_;
   bool committed_ = false;
 };
+
+// A text (or any stream-written) file written through AtomicOutput: `write` fills the
+// stream, then the file is closed, checked and renamed into place. OutputError naming
+// `path` when it cannot be created or written (disk full); nothing is left behind.
+void write_file_atomically(const std::filesystem::path& path, Overwrite overwrite,
+                           const std::function<void(std::ostream&)>& write);
 
 // Checks that `dir` exists (creating it when `create` is set) and is writable; throws
 // OutputError naming it otherwise.

@@ -383,13 +383,7 @@ void write_openface_csv(const AuTrack& track, std::ostream& out) {
 }
 
 void write_openface_csv(const AuTrack& track, const fs::path& path, Overwrite overwrite) {
-  AtomicOutput output(path, overwrite);
-  std::ofstream file(output.temp_path(), std::ios::binary);
-  if (!file) throw OutputError(file_message(path.string(), std::string("cannot create: ") + std::strerror(errno)));
-  write_openface_csv(track, file);
-  file.close();
-  if (!file) throw OutputError(file_message(path.string(), "writing failed (disk full?)"));
-  output.commit();
+  write_file_atomically(path, overwrite, [&](std::ostream& file) { write_openface_csv(track, file); });
 }
 
 }  // namespace voiceface
