@@ -44,6 +44,42 @@ private:
   cv::Mat frame_;
 };
 
+// The same face over nothing: frames are BGRA (CV_8UC4) with straight (unassociated)
+// alpha, 255 where the face covers a pixel, 0 where nothing does, and in between along
+// the anti-aliased edges, whose colour is the face's own (no dark fringe when composited).
+//
+// How: the face is drawn twice, over black and over white. Every drawing call blends
+// linearly with what is under it (OpenCV's anti-aliasing: pixel' = colour x coverage +
+// pixel x (1 - coverage)), so each pixel over a background B is F + (1 - a) x B for a
+// premultiplied colour F and an alpha a that do not depend on B: over black it is F,
+// over white F + (1 - a) x 255. That gives a exactly (to 8-bit rounding) and the straight
+// colour F / a, with no change to the drawing code. Fully transparent pixels take the
+// colour of the face nearest them (within kEdgePadding pixels; black beyond), so that
+// 4:2:0 chroma and lossy codecs do not pull an edge towards black either.
+class TransparentFaceRenderer {
+public:
+  TransparentFaceRenderer(cv::Size size, const FaceStyle& style, RigGains gains = {}, std::uint64_t blink_seed = 1);
+
+  const cv::Mat& render(const AuTrack& track, std::int64_t frame);
+  const cv::Mat& render(const FaceParams& params);
+  cv::Size size() const { return on_black_.size(); }
+
+  static constexpr int kEdgePadding = 4;
+
+private:
+  FaceRenderer on_black_, on_white_;
+  cv::Mat frame_;
+};
+
+// Straight-alpha BGRA from one picture drawn over black and over white (CV_8UC3 each, the
+// same size), as TransparentFaceRenderer does it, into `bgra` (CV_8UC4).
+void unmatte(const cv::Mat& on_black, const cv::Mat& on_white, cv::Mat& bgra);
+// `bgra` (straight alpha) over `background` (CV_8UC3, the same size), as CV_8UC3.
+cv::Mat composite_over(const cv::Mat& bgra, const cv::Mat& background);
+// A grey checkerboard (CV_8UC3) of `square`-pixel squares: what shows transparency in a
+// contact sheet.
+cv::Mat checkerboard(cv::Size size, int square = 16);
+
 // Checks a frame size (32..8192 each way); throws UsageError.
 void check_frame_size(cv::Size size);
 // `image` scaled to cover `size` (keeping its aspect ratio) and cropped centrally, as
