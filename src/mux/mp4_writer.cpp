@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdarg>
 #include <limits>
 #include <mutex>
@@ -114,6 +115,23 @@ std::string av_error_text(int code) {
 constexpr std::array<const char*, 10> kX264Presets = {"ultrafast", "superfast", "veryfast", "faster", "fast",
                                                       "medium",    "slow",      "slower",   "veryslow", "placebo"};
 
+// VP9's speed for each x264 preset name (libvpx's cpu-used: higher is faster), and whether
+// it needs the realtime deadline to get there.
+struct Vp9Speed {
+  int cpu_used;
+  bool realtime;
+};
+Vp9Speed vp9_speed_for(const std::string& preset) {
+  static const std::array<Vp9Speed, 10> speeds = {{{8, true}, {7, true}, {5, false}, {4, false}, {3, false},
+                                                   {2, false}, {1, false}, {1, false}, {0, false}, {0, false}}};
+  for (std::size_t i = 0; i < kX264Presets.size(); ++i)
+    if (preset == kX264Presets[i]) return speeds[i];
+  return speeds[2];
+}
+
+// PCM has no frame size of its own: this many samples per packet.
+constexpr int kPcmFrameSamples = 1024;
+
 // Source samples handed to the resampler at a time; small enough that the FIFO never
 // holds more than a few AAC frames.
 constexpr int kResampleChunk = 4096;
@@ -136,12 +154,69 @@ std::int64_t movie_timescale(FrameRate fps, int audio_rate) {
   return exact <= std::numeric_limits<int>::max() ? exact : audio_rate;
 }
 
+// What each container is made of.
+struct Recipe {
+  const char* muxer;
+  const char* video_encoder;
+  const char* video_name;  // for messages
+  const char* audio_encoder;
+  const char* audio_name;
+  AVSampleFormat sample_format;
+};
+Recipe recipe_for(Container container) {
+  switch (container) {
+    case Container::mov: return {"mov", "prores_ks", "ProRes", "pcm_s16le", "PCM", AV_SAMPLE_FMT_S16};
+    case Container::webm: return {"webm", "libvpx-vp9", "VP9", "libopus", "Opus", AV_SAMPLE_FMT_FLT};
+    default: return {"mp4", "libx264", "H.264", "aac", "AAC", AV_SAMPLE_FMT_FLTP};  // the native encoder's only format
+  }
+}
+
+AVPixelFormat pixel_format_for(Container container, bool alpha) {
+  switch (container) {
+    case Container::mov: return alpha ? AV_PIX_FMT_YUVA444P10LE : AV_PIX_FMT_YUV444P10LE;
+    case Container::webm: return alpha ? AV_PIX_FMT_YUVA420P : AV_PIX_FMT_YUV420P;
+    default: return AV_PIX_FMT_YUV420P;
+  }
+}
+
 }  // namespace
 
-struct Mp4Writer::State {
+std::string to_string(Container container) {
+  switch (container) {
+    case Container::mov: return "mov";
+    case Container::webm: return "webm";
+    default: return "mp4";
+  }
+}
+
+const std::vector<Container>& containers() {
+  static const std::vector<Container> all = {Container::mp4, Container::mov, Container::webm};
+  return all;
+}
+
+Container parse_container(const std::string& name) {
+  for (const Container c : containers())
+    if (name == to_string(c)) return c;
+  throw UsageError("unknown video format '" + name + "' (want mp4, mov or webm)");
+}
+
+std::optional<Container> container_for_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".mp4" || ext == ".m4v") return Container::mp4;
+  if (ext == ".mov") return Container::mov;
+  if (ext == ".webm") return Container::webm;
+  return std::nullopt;
+}
+
+std::string extension_of(Container container) { return "." + to_string(container); }
+bool supports_alpha(Container container) { return container != Container::mp4; }
+
+struct VideoWriter::State {
   std::filesystem::path path;
   std::string path_text;
   VideoSettings video;
+  Recipe recipe{};
   const AudioClip* audio = nullptr;
 
   FormatContextPtr format;
@@ -159,7 +234,8 @@ struct Mp4Writer::State {
   SwrPtr resampler;
   FifoPtr fifo;
   FramePtr audio_frame;
-  std::vector<std::vector<float>> planar;  // resampler output, one buffer per channel
+  std::vector<std::vector<std::uint8_t>> converted;  // resampler output: a buffer per plane
+  int audio_frame_size = 0;                // samples per encoded audio frame
   std::int64_t next_source_frame = 0;      // next clip frame to hand to the resampler
   bool resampler_drained = false;
   bool audio_done = false;                 // the last (short or empty) AAC frame was sent
@@ -183,9 +259,17 @@ struct Mp4Writer::State {
       ret = avcodec_receive_packet(codec, packet.get());
       if (ret == AVERROR(EAGAIN) || ret == AVERROR_EOF) return;
       if (ret < 0) throw std::runtime_error(message(std::string(what) + " encoder failed: " + av_error_text(ret)));
-      // libx264 leaves the duration unset; every frame lasts exactly one tick of 1/fps,
-      // and the last one's duration is what makes the video track end at N/fps.
+      // The video encoders leave the duration unset; every frame lasts exactly one tick of
+      // 1/fps, and the last one's duration is what makes the video track end at N/fps.
       if (codec == video_codec.get() && packet->duration == 0) packet->duration = 1;
+      // Opus's first packet starts `initial_padding` samples early (the priming the decoder
+      // drops). Matroska stores block times with that delay included and says how much it
+      // is (CodecDelay), so a demuxer subtracts it: the block times here count from the
+      // first priming sample, and the first real sample plays at 0 with frame 0.
+      if (codec == audio_codec.get() && video.container == Container::webm) {
+        packet->pts += codec->initial_padding;
+        packet->dts += codec->initial_padding;
+      }
       av_packet_rescale_ts(packet.get(), codec->time_base, stream->time_base);  // read per packet: the muxer sets it
       packet->stream_index = stream->index;
       ret = av_interleaved_write_frame(format.get(), packet.get());  // takes the packet's data
@@ -203,9 +287,12 @@ struct Mp4Writer::State {
       const int capacity = swr_get_out_samples(resampler.get(), in_count);
       if (capacity < 0) throw std::runtime_error(message("audio resampler failed: " + av_error_text(capacity)));
       std::array<std::uint8_t*, AV_NUM_DATA_POINTERS> out{};
-      for (int ch = 0; ch < channels; ++ch) {
-        planar[ch].resize(static_cast<std::size_t>(std::max(capacity, 1)));
-        out[ch] = reinterpret_cast<std::uint8_t*>(planar[ch].data());
+      const bool planar = av_sample_fmt_is_planar(recipe.sample_format);
+      const std::size_t bytes = static_cast<std::size_t>(std::max(capacity, 1)) *
+                                static_cast<std::size_t>(av_get_bytes_per_sample(recipe.sample_format) * (planar ? 1 : channels));
+      for (std::size_t plane = 0; plane < converted.size(); ++plane) {
+        converted[plane].resize(bytes);
+        out[plane] = converted[plane].data();
       }
       const auto* in = reinterpret_cast<const std::uint8_t*>(audio->samples.data() + next_source_frame * channels);
       // in_count == 0 flushes the samples the resampler's filter still holds.
@@ -218,10 +305,10 @@ struct Mp4Writer::State {
     }
   }
 
-  // Encodes AAC frames until the audio reaches `limit_pts` samples (or runs out). Every
-  // frame holds exactly frame_size samples; only the last one is short.
+  // Encodes audio frames until the audio reaches `limit_pts` samples (or runs out). Every
+  // frame holds exactly audio_frame_size samples; only the last one is short.
   void encode_audio_until(std::int64_t limit_pts) {
-    const int frame_size = audio_codec->frame_size;
+    const int frame_size = audio_frame_size;
     while (!audio_done && next_audio_pts < limit_pts) {
       fill_fifo(frame_size);
       const int count = std::min(av_audio_fifo_size(fifo.get()), frame_size);
@@ -236,26 +323,27 @@ struct Mp4Writer::State {
       if (av_audio_fifo_read(fifo.get(), reinterpret_cast<void**>(audio_frame->data), count) < count)
         throw std::runtime_error(message("audio buffer underrun"));
       audio_frame->pts = next_audio_pts;
-      encode(audio_codec.get(), audio_stream, audio_frame.get(), "AAC");
+      encode(audio_codec.get(), audio_stream, audio_frame.get(), recipe.audio_name);
       next_audio_pts += count;
       if (count < frame_size) audio_done = true;
     }
   }
 
   void open_video() {
-    const AVCodec* codec = find_encoder("libx264");
+    const AVCodec* codec = find_encoder(recipe.video_encoder);
     video_codec.reset(avcodec_alloc_context3(codec));
     if (!video_codec) throw std::bad_alloc();
     AVCodecContext* c = video_codec.get();
+    const AVPixelFormat pixel_format = pixel_format_for(video.container, video.alpha);
     c->width = video.width;
     c->height = video.height;
-    c->pix_fmt = AV_PIX_FMT_YUV420P;
+    c->pix_fmt = pixel_format;
     c->sample_aspect_ratio = AVRational{1, 1};
     c->time_base = AVRational{video.fps.den, video.fps.num};
     c->framerate = AVRational{video.fps.num, video.fps.den};
-    // 0 lets x264 choose (1.5 threads per core, frame-parallel, plus lookahead threads):
-    // on 2 cores that keeps both busy while the caller draws the next frame. The
-    // AVCodecContext default is 1, so "auto" has to be asked for explicitly.
+    // 0 lets the encoder choose (x264: 1.5 threads per core, frame-parallel, plus
+    // lookahead threads): on 2 cores that keeps both busy while the caller draws the next
+    // frame. The AVCodecContext default is 1, so "auto" has to be asked for explicitly.
     c->thread_count = video.threads;
     // We convert with BT.709 coefficients into limited range; say so in the stream, so
     // players do not guess (they guess 601 for SD sizes and 709 for HD).
@@ -264,28 +352,51 @@ struct Mp4Writer::State {
     c->color_primaries = AVCOL_PRI_BT709;
     c->color_trc = AVCOL_TRC_BT709;
     if (format->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-    av_opt_set(c->priv_data, "preset", video.preset.c_str(), 0);
-    av_opt_set_double(c->priv_data, "crf", video.crf, 0);
+    switch (video.container) {
+      case Container::mp4:
+        av_opt_set(c->priv_data, "preset", video.preset.c_str(), 0);
+        av_opt_set_double(c->priv_data, "crf", video.crf, 0);
+        break;
+      case Container::mov:
+        // ProRes 4444 (with a 16-bit alpha plane when there is alpha), tagged as Apple's
+        // own encoder does so that editors accept it without a second look.
+        av_opt_set(c->priv_data, "profile", "4444", 0);
+        av_opt_set(c->priv_data, "vendor", "apl0", 0);
+        break;
+      case Container::webm: {
+        // Constant quality (CRF with no target bitrate); libvpx encodes the alpha plane
+        // as a second stream that the WebM muxer stores beside each frame.
+        const Vp9Speed speed = vp9_speed_for(video.preset);
+        c->bit_rate = 0;
+        av_opt_set_int(c->priv_data, "crf", video.crf, 0);
+        av_opt_set(c->priv_data, "deadline", speed.realtime ? "realtime" : "good", 0);
+        av_opt_set_int(c->priv_data, "cpu-used", speed.cpu_used, 0);
+        av_opt_set_int(c->priv_data, "row-mt", 1, 0);
+        break;
+      }
+    }
     int ret = avcodec_open2(c, codec, nullptr);
-    if (ret < 0) throw std::runtime_error(message("cannot start the H.264 encoder: " + av_error_text(ret)));
+    if (ret < 0)
+      throw std::runtime_error(message(std::string("cannot start the ") + recipe.video_name + " encoder: " + av_error_text(ret)));
 
     video_stream = avformat_new_stream(format.get(), nullptr);
     if (!video_stream) throw std::bad_alloc();
     video_stream->time_base = c->time_base;  // a hint; the muxer picks the final one
     video_stream->avg_frame_rate = c->framerate;
     ret = avcodec_parameters_from_context(video_stream->codecpar, c);
-    if (ret < 0) throw std::runtime_error(message("H.264 stream parameters: " + av_error_text(ret)));
+    if (ret < 0) throw std::runtime_error(message(std::string(recipe.video_name) + " stream parameters: " + av_error_text(ret)));
 
-    to_yuv.reset(sws_getContext(video.width, video.height, AV_PIX_FMT_BGR24, video.width, video.height,
-                                AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr));
-    if (!to_yuv) throw std::runtime_error(message("cannot set up BGR to YUV conversion"));
+    const AVPixelFormat source = video.alpha ? AV_PIX_FMT_BGRA : AV_PIX_FMT_BGR24;
+    to_yuv.reset(sws_getContext(video.width, video.height, source, video.width, video.height, pixel_format,
+                                SWS_BILINEAR, nullptr, nullptr, nullptr));
+    if (!to_yuv) throw std::runtime_error(message("cannot set up the RGB to YUV conversion"));
     // Same size, no SWS_ACCURATE_RND: swscale takes its direct BGR24 -> YUV420P path.
     sws_setColorspaceDetails(to_yuv.get(), sws_getCoefficients(SWS_CS_DEFAULT), 1,
                              sws_getCoefficients(SWS_CS_ITU709), 0, 0, 1 << 16, 1 << 16);
 
     yuv_frame.reset(av_frame_alloc());
     if (!yuv_frame) throw std::bad_alloc();
-    yuv_frame->format = AV_PIX_FMT_YUV420P;
+    yuv_frame->format = pixel_format;
     yuv_frame->width = video.width;
     yuv_frame->height = video.height;
     ret = av_frame_get_buffer(yuv_frame.get(), 0);
@@ -293,61 +404,64 @@ struct Mp4Writer::State {
   }
 
   void open_audio() {
-    const AVCodec* codec = find_encoder("aac");
+    const AVCodec* codec = find_encoder(recipe.audio_encoder);
     audio_codec.reset(avcodec_alloc_context3(codec));
     if (!audio_codec) throw std::bad_alloc();
     AVCodecContext* c = audio_codec.get();
-    const int rate = aac_rate_for(audio->sample_rate);
-    c->sample_fmt = AV_SAMPLE_FMT_FLTP;  // the native encoder's only format
+    const int rate = video.container == Container::mp4    ? aac_rate_for(audio->sample_rate)
+                     : video.container == Container::webm ? 48000  // Opus's own rate
+                                                           : audio->sample_rate;
+    c->sample_fmt = recipe.sample_format;
     c->sample_rate = rate;
     c->time_base = AVRational{1, rate};
     av_channel_layout_default(&c->ch_layout, audio->channels);
-    // Transparent for speech; AAC caps a channel at 6144 bits per 1024-sample frame, which
-    // binds at low rates (48 kbit/s at 8 kHz).
+    // Transparent for speech. AAC caps a channel at 6144 bits per 1024-sample frame, which
+    // binds at low rates (48 kbit/s at 8 kHz); PCM has no bitrate to choose.
     const std::int64_t wanted = audio->channels == 1 ? 96000 : 64000LL * audio->channels;
-    const std::int64_t ceiling = 6144LL * rate / 1024 * audio->channels;
-    c->bit_rate = std::min(wanted, ceiling);
+    if (video.container == Container::mp4) c->bit_rate = std::min<std::int64_t>(wanted, 6144LL * rate / 1024 * audio->channels);
+    if (video.container == Container::webm) c->bit_rate = wanted;
     if (format->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
     int ret = avcodec_open2(c, codec, nullptr);
     if (ret < 0)
-      throw InputError(file_message(audio->source, "AAC cannot encode " + std::to_string(audio->channels) +
-                                                       " channels at " + std::to_string(rate) +
-                                                       " Hz: " + av_error_text(ret)));
+      throw InputError(file_message(audio->source, std::string(recipe.audio_name) + " cannot encode " +
+                                                       std::to_string(audio->channels) + " channels at " +
+                                                       std::to_string(rate) + " Hz: " + av_error_text(ret)));
+    audio_frame_size = c->frame_size > 0 ? c->frame_size : kPcmFrameSamples;
 
     audio_stream = avformat_new_stream(format.get(), nullptr);
     if (!audio_stream) throw std::bad_alloc();
     audio_stream->time_base = c->time_base;
     ret = avcodec_parameters_from_context(audio_stream->codecpar, c);
-    if (ret < 0) throw std::runtime_error(message("AAC stream parameters: " + av_error_text(ret)));
+    if (ret < 0) throw std::runtime_error(message(std::string(recipe.audio_name) + " stream parameters: " + av_error_text(ret)));
 
-    // Interleaved float at the clip's rate -> planar float at the AAC rate. Used even when
-    // the rates match, as the (cheap) interleaved-to-planar step.
+    // Interleaved float at the clip's rate -> the encoder's format at its rate. Used even
+    // when the rates match, as the (cheap) format conversion.
     AVChannelLayout in_layout{};
     av_channel_layout_default(&in_layout, audio->channels);
     SwrContext* swr = nullptr;
-    ret = swr_alloc_set_opts2(&swr, &c->ch_layout, AV_SAMPLE_FMT_FLTP, rate, &in_layout, AV_SAMPLE_FMT_FLT,
+    ret = swr_alloc_set_opts2(&swr, &c->ch_layout, recipe.sample_format, rate, &in_layout, AV_SAMPLE_FMT_FLT,
                               audio->sample_rate, 0, nullptr);
     av_channel_layout_uninit(&in_layout);
     resampler.reset(swr);
     if (ret < 0 || (ret = swr_init(resampler.get())) < 0)
       throw std::runtime_error(message("cannot set up the audio resampler: " + av_error_text(ret)));
-    planar.resize(static_cast<std::size_t>(audio->channels));
+    converted.resize(av_sample_fmt_is_planar(recipe.sample_format) ? static_cast<std::size_t>(audio->channels) : 1);
 
-    fifo.reset(av_audio_fifo_alloc(AV_SAMPLE_FMT_FLTP, audio->channels, 4 * c->frame_size));
+    fifo.reset(av_audio_fifo_alloc(recipe.sample_format, audio->channels, 4 * audio_frame_size));
     if (!fifo) throw std::bad_alloc();
 
     audio_frame.reset(av_frame_alloc());
     if (!audio_frame) throw std::bad_alloc();
-    audio_frame->format = AV_SAMPLE_FMT_FLTP;
+    audio_frame->format = recipe.sample_format;
     audio_frame->sample_rate = rate;
-    audio_frame->nb_samples = c->frame_size;
+    audio_frame->nb_samples = audio_frame_size;
     ret = av_channel_layout_copy(&audio_frame->ch_layout, &c->ch_layout);
     if (ret >= 0) ret = av_frame_get_buffer(audio_frame.get(), 0);
     if (ret < 0) throw std::runtime_error(message("out of memory for audio frames: " + av_error_text(ret)));
   }
 };
 
-int Mp4Writer::aac_rate_for(int source_rate) {
+int VideoWriter::aac_rate_for(int source_rate) {
   if (source_rate <= 0) throw UsageError("audio sample rate must be positive, not " + std::to_string(source_rate));
   const AVCodec* codec = find_encoder("aac");
   std::vector<int> rates;
@@ -360,22 +474,28 @@ int Mp4Writer::aac_rate_for(int source_rate) {
   return best;
 }
 
-Mp4Writer::Mp4Writer(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio)
+VideoWriter::VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio)
     : state_(std::make_unique<State>()) {
   State& s = *state_;
   s.path = path;
   s.path_text = path.string();
   s.video = video;
+  s.recipe = recipe_for(video.container);
   s.audio = &audio;
 
   if (video.width <= 0 || video.height <= 0 || video.width % 2 || video.height % 2)
     throw UsageError("frame size " + std::to_string(video.width) + "x" + std::to_string(video.height) +
-                     " must be positive and even (H.264 yuv420p halves the colour planes)");
+                     " must be positive and even (4:2:0 video halves the colour planes)");
   if (video.width > 8192 || video.height > 8192)
     throw UsageError("frame size " + std::to_string(video.width) + "x" + std::to_string(video.height) +
                      " is larger than 8192 pixels on a side");
   if (video.fps.num <= 0 || video.fps.den <= 0) throw UsageError("frame rate must be positive");
-  if (video.crf < 0 || video.crf > 51) throw UsageError("crf must be 0..51, not " + std::to_string(video.crf));
+  const int max_crf = video.container == Container::webm ? 63 : 51;
+  if (video.container != Container::mov && (video.crf < 0 || video.crf > max_crf))
+    throw UsageError("crf must be 0.." + std::to_string(max_crf) + " for " + to_string(video.container) + ", not " +
+                     std::to_string(video.crf));
+  if (video.alpha && !supports_alpha(video.container))
+    throw UsageError("an MP4 (H.264) has no alpha channel: write mov (ProRes 4444) or webm (VP9) for transparency");
   if (video.threads < 0) throw UsageError("encoder threads must be 0 (automatic) or more");
   if (std::find_if(kX264Presets.begin(), kX264Presets.end(), [&](const char* p) { return video.preset == p; }) ==
       kX264Presets.end())
@@ -391,9 +511,10 @@ Mp4Writer::Mp4Writer(const std::filesystem::path& path, const VideoSettings& vid
   s.frames_needed = video.fps.frames_covering(audio.duration_seconds());
 
   AVFormatContext* raw = nullptr;
-  int ret = avformat_alloc_output_context2(&raw, nullptr, "mp4", s.path_text.c_str());
+  int ret = avformat_alloc_output_context2(&raw, nullptr, s.recipe.muxer, s.path_text.c_str());
   s.format.reset(raw);
-  if (ret < 0 || !raw) throw std::runtime_error(s.message("cannot set up the MP4 muxer: " + av_error_text(ret)));
+  if (ret < 0 || !raw)
+    throw std::runtime_error(s.message("cannot set up the " + to_string(video.container) + " muxer: " + av_error_text(ret)));
   s.packet.reset(av_packet_alloc());
   if (!s.packet) throw std::bad_alloc();
 
@@ -404,32 +525,39 @@ Mp4Writer::Mp4Writer(const std::filesystem::path& path, const VideoSettings& vid
   if (ret < 0) throw OutputError(s.message("cannot open for writing: " + av_error_text(ret)));
 
   Dictionary options;
-  // The index (moov) goes in front of the media data, so playback and upload previews
-  // start before the whole file has arrived. The muxer rewrites the file in the trailer.
-  av_dict_set(&options.dict, "movflags", "+faststart", 0);
-  av_dict_set_int(&options.dict, "movie_timescale", movie_timescale(video.fps, s.audio_codec->sample_rate), 0);
+  if (video.container == Container::webm) {
+    // No timestamp is negative (see the Opus priming in encode()); should one be, failing
+    // beats libavformat's default of shifting every stream, frame 0 included, later.
+    s.format->avoid_negative_ts = AVFMT_AVOID_NEG_TS_DISABLED;
+  } else {
+    // The index (moov) goes in front of the media data, so playback and upload previews
+    // start before the whole file has arrived. The muxer rewrites the file in the trailer.
+    av_dict_set(&options.dict, "movflags", "+faststart", 0);
+    av_dict_set_int(&options.dict, "movie_timescale", movie_timescale(video.fps, s.audio_codec->sample_rate), 0);
+  }
   ret = avformat_write_header(s.format.get(), &options.dict);
-  if (ret < 0) throw OutputError(s.message("cannot write the MP4 header: " + av_error_text(ret)));
+  if (ret < 0) throw OutputError(s.message("cannot write the " + to_string(video.container) + " header: " + av_error_text(ret)));
 }
 
-Mp4Writer::~Mp4Writer() = default;
+VideoWriter::~VideoWriter() = default;
 
-void Mp4Writer::write_frame(const std::uint8_t* bgr, std::size_t stride_bytes) {
+void VideoWriter::write_frame(const std::uint8_t* pixels, std::size_t stride_bytes) {
   State& s = *state_;
   s.check_usable("write_frame");
   forget_libav_errors();
-  if (!bgr) throw std::invalid_argument(s.message("write_frame: no pixels"));
-  if (stride_bytes < static_cast<std::size_t>(s.video.width) * 3 ||
+  if (!pixels) throw std::invalid_argument(s.message("write_frame: no pixels"));
+  const std::size_t pixel_bytes = s.video.alpha ? 4 : 3;
+  if (stride_bytes < static_cast<std::size_t>(s.video.width) * pixel_bytes ||
       stride_bytes > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     throw std::invalid_argument(s.message("write_frame: row stride " + std::to_string(stride_bytes) +
-                                          " is less than width x 3"));
+                                          " is less than width x " + std::to_string(pixel_bytes)));
   try {
     int ret = av_frame_make_writable(s.yuv_frame.get());  // the encoder may still hold the last one
     if (ret < 0) throw std::runtime_error(s.message("out of memory for video: " + av_error_text(ret)));
     const int stride = static_cast<int>(stride_bytes);
-    sws_scale(s.to_yuv.get(), &bgr, &stride, 0, s.video.height, s.yuv_frame->data, s.yuv_frame->linesize);
+    sws_scale(s.to_yuv.get(), &pixels, &stride, 0, s.video.height, s.yuv_frame->data, s.yuv_frame->linesize);
     s.yuv_frame->pts = s.frames_written;
-    s.encode(s.video_codec.get(), s.video_stream, s.yuv_frame.get(), "H.264");
+    s.encode(s.video_codec.get(), s.video_stream, s.yuv_frame.get(), s.recipe.video_name);
     ++s.frames_written;
     // Keep the audio level with the video: everything up to the end of this frame.
     s.encode_audio_until(
@@ -440,7 +568,7 @@ void Mp4Writer::write_frame(const std::uint8_t* bgr, std::size_t stride_bytes) {
   }
 }
 
-void Mp4Writer::finish() {
+void VideoWriter::finish() {
   State& s = *state_;
   s.check_usable("finish");
   forget_libav_errors();
@@ -449,10 +577,10 @@ void Mp4Writer::finish() {
                                      std::to_string(s.frames_needed) + " frames that cover the audio were written"));
   try {
     s.encode_audio_until(std::numeric_limits<std::int64_t>::max());
-    s.encode(s.audio_codec.get(), s.audio_stream, nullptr, "AAC");
-    s.encode(s.video_codec.get(), s.video_stream, nullptr, "H.264");  // x264 holds back its lookahead
+    s.encode(s.audio_codec.get(), s.audio_stream, nullptr, s.recipe.audio_name);
+    s.encode(s.video_codec.get(), s.video_stream, nullptr, s.recipe.video_name);  // encoders hold back a lookahead
     int ret = av_write_trailer(s.format.get());
-    if (ret < 0) throw OutputError(s.message("cannot finish the MP4 file: " + av_error_text(ret)));
+    if (ret < 0) throw OutputError(s.message("cannot finish the " + to_string(s.video.container) + " file: " + av_error_text(ret)));
     ret = avio_closep(&s.format->pb);
     if (ret < 0) throw OutputError(s.message("cannot close: " + av_error_text(ret)));
   } catch (...) {
@@ -462,8 +590,8 @@ void Mp4Writer::finish() {
   s.finished = true;
 }
 
-std::int64_t Mp4Writer::frames_written() const { return state_->frames_written; }
-std::int64_t Mp4Writer::frames_needed() const { return state_->frames_needed; }
-int Mp4Writer::audio_sample_rate() const { return state_->audio_codec->sample_rate; }
+std::int64_t VideoWriter::frames_written() const { return state_->frames_written; }
+std::int64_t VideoWriter::frames_needed() const { return state_->frames_needed; }
+int VideoWriter::audio_sample_rate() const { return state_->audio_codec->sample_rate; }
 
 }  // namespace voiceface::mux

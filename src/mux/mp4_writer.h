@@ -1,50 +1,73 @@
 #pragma once
-// Mp4Writer: rendered frames + the original audio -> one MP4 file (H.264 by libx264 in
-// yuv420p, AAC by FFmpeg's native encoder, index at the front). Frames are encoded as
-// they arrive and the audio is encoded alongside them, so memory stays flat however long
-// the clip is.
+// VideoWriter: rendered frames + the original audio -> one video file, in one of three
+// containers:
+//   mp4   H.264 (libx264, yuv420p) + AAC (FFmpeg's native encoder), index at the front;
+//   mov   ProRes 4444 (prores_ks; yuva444p10le with alpha) + 16-bit PCM, index at the front;
+//   webm  VP9 (libvpx-vp9; yuva420p with alpha) + Opus (libopus, 48 kHz).
+// Frames are BGR, or BGRA with straight alpha for mov and webm. They are encoded as they
+// arrive and the audio is encoded alongside them, so memory stays flat however long the
+// clip is. (Mp4Writer is its older name.)
 //
 // Timing is exact by construction: frame n has pts n in time base 1/fps, audio pts count
 // samples, both streams start at 0 and the video covers the whole audio
-// (FrameRate::frames_covering(audio duration) frames).
+// (FrameRate::frames_covering(audio duration) frames). WebM stores times in milliseconds,
+// so there frame n is at n/fps rounded to the millisecond.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "audio/audio_clip.h"
 #include "common/frame_rate.h"
 
 namespace voiceface::mux {
 
+enum class Container { mp4, mov, webm };
+
+// "mp4", "mov", "webm".
+std::string to_string(Container container);
+const std::vector<Container>& containers();
+// The container a name means; UsageError naming the choices otherwise.
+Container parse_container(const std::string& name);
+// The container an output's extension names (.mp4 .m4v, .mov, .webm, any case), if any.
+std::optional<Container> container_for_extension(const std::filesystem::path& path);
+// ".mp4", ".mov", ".webm"
+std::string extension_of(Container container);
+bool supports_alpha(Container container);
+
 struct VideoSettings {
-  int width = 512;   // even, > 0 (yuv420p halves the chroma planes)
+  int width = 512;   // even, > 0 (4:2:0 halves the chroma planes)
   int height = 512;  // even, > 0
   FrameRate fps{30, 1};
-  int crf = 20;                      // x264 constant rate factor, 0..51 (lower is better)
-  std::string preset = "veryfast";   // x264 preset name
-  int threads = 0;                   // x264 threads; 0 = let x264 pick for this CPU
+  int crf = 20;                      // mp4: x264's CRF 0..51; webm: VP9's CRF 0..63 (lower is better); mov: unused
+  std::string preset = "veryfast";   // x264 preset name; webm maps it onto VP9's cpu-used; mov: unused
+  int threads = 0;                   // encoder threads; 0 = let the encoder pick for this CPU
+  Container container = Container::mp4;
+  bool alpha = false;                // frames are BGRA with straight alpha (mov and webm only)
 };
 
-class Mp4Writer {
+class VideoWriter {
 public:
-  // Opens `path` (exactly that path: the caller handles temp-file + rename) for H.264
-  // (libx264, yuv420p) + AAC with faststart. Throws UsageError for odd/zero sizes and
-  // unusable settings, OutputError (naming the path) when it cannot write, InputError
-  // (naming audio.source) for audio AAC cannot carry (e.g. 7 channels). `audio` is read
-  // as the frames go by, not copied: it must outlive the writer.
-  Mp4Writer(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio);
+  // Opens `path` (exactly that path: the caller handles temp-file + rename) for
+  // `video.container`. Throws UsageError for odd/zero sizes and unusable settings (alpha
+  // in an MP4 among them), OutputError (naming the path) when it cannot write, InputError
+  // (naming audio.source) for audio the container's codec cannot carry (e.g. AAC with 7
+  // channels). `audio` is read as the frames go by, not copied: it must outlive the writer.
+  VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio);
   // Frees everything. Without finish() the file is incomplete (no index): the caller's
   // AtomicOutput removes it.
-  ~Mp4Writer();
-  Mp4Writer(const Mp4Writer&) = delete;
-  Mp4Writer& operator=(const Mp4Writer&) = delete;
+  ~VideoWriter();
+  VideoWriter(const VideoWriter&) = delete;
+  VideoWriter& operator=(const VideoWriter&) = delete;
 
   // Frame n (n = number of frames written so far) shown at pts n in time base 1/fps.
-  // `bgr` is BGR24, width x height, rows `stride_bytes` apart (OpenCV CV_8UC3 layout:
-  // pass mat.data and mat.step). Audio up to the end of this frame is encoded too.
-  void write_frame(const std::uint8_t* bgr, std::size_t stride_bytes);
+  // `pixels` is BGR24 (or BGRA when the settings say alpha), width x height, rows
+  // `stride_bytes` apart (OpenCV's CV_8UC3 / CV_8UC4 layout: pass mat.data and mat.step).
+  // Audio up to the end of this frame is encoded too.
+  void write_frame(const std::uint8_t* pixels, std::size_t stride_bytes);
 
   // Encodes the remaining audio, drains both encoders and writes the trailer (which
   // moves the index to the front). Throws std::logic_error if fewer than frames_needed()
@@ -54,8 +77,9 @@ public:
   std::int64_t frames_written() const;
   // frames_covering(audio duration): the least number of frames that covers the audio.
   std::int64_t frames_needed() const;
-  // The AAC stream's sample rate: the clip's own when AAC supports it, otherwise the
-  // nearest supported rate the clip is resampled to.
+  // The audio stream's sample rate. AAC: the clip's own when AAC supports it, otherwise
+  // the nearest supported rate the clip is resampled to (aac_rate_for); PCM: the clip's;
+  // Opus: 48000.
   int audio_sample_rate() const;
 
   // The rate AAC is encoded at for a clip at `source_rate`: itself when the encoder
@@ -67,5 +91,7 @@ private:
   struct State;
   std::unique_ptr<State> state_;
 };
+
+using Mp4Writer = VideoWriter;
 
 }  // namespace voiceface::mux

@@ -15,6 +15,7 @@ extern "C" {
 #include <libavutil/channel_layout.h>
 #include <libavutil/pixdesc.h>
 #include <libswresample/swresample.h>
+#include <libswscale/swscale.h>
 }
 
 namespace voiceface::testing {
@@ -40,6 +41,10 @@ using CodecPtr = std::unique_ptr<AVCodecContext, CodecFree>;
 using FramePtr = std::unique_ptr<AVFrame, FrameFree>;
 using PacketPtr = std::unique_ptr<AVPacket, PacketFree>;
 using SwrPtr = std::unique_ptr<SwrContext, SwrFree>;
+struct SwsFree {
+  void operator()(SwsContext* s) const { sws_freeContext(s); }
+};
+using SwsPtr = std::unique_ptr<SwsContext, SwsFree>;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -67,8 +72,16 @@ InputPtr open_input(const std::filesystem::path& path) {
   return input;
 }
 
+// VP9 with alpha (WebM's alpha_mode tag): FFmpeg's own decoder drops the alpha plane,
+// libvpx's decodes it as a player that composites does.
+bool vp9_with_alpha(const AVStream* stream) {
+  const AVDictionaryEntry* tag = av_dict_get(stream->metadata, "alpha_mode", nullptr, 0);
+  return stream->codecpar->codec_id == AV_CODEC_ID_VP9 && tag && std::string(tag->value) == "1";
+}
+
 CodecPtr open_decoder(const std::filesystem::path& path, const AVStream* stream) {
-  const AVCodec* codec = avcodec_find_decoder(stream->codecpar->codec_id);
+  const AVCodec* codec = vp9_with_alpha(stream) ? avcodec_find_decoder_by_name("libvpx-vp9")
+                                                : avcodec_find_decoder(stream->codecpar->codec_id);
   if (!codec) fail(path, "no decoder for stream " + std::to_string(stream->index));
   CodecPtr c(avcodec_alloc_context3(codec));
   if (!c) throw std::bad_alloc();
@@ -115,6 +128,36 @@ struct StreamDecoder {
   Mp4StreamInfo* info = nullptr;
   AVStream* stream = nullptr;
   CodecPtr codec;
+};
+
+// Decoded pictures as 8-bit planes: 8-bit YUV(A) as it comes, anything else (ProRes's
+// 10/12-bit 4:4:4) converted to 8-bit 4:4:4, keeping its alpha.
+class To8Bit {
+public:
+  const AVFrame* convert(const std::filesystem::path& path, const AVFrame* frame) {
+    const auto format = static_cast<AVPixelFormat>(frame->format);
+    if (format == AV_PIX_FMT_YUV420P || format == AV_PIX_FMT_YUVA420P || format == AV_PIX_FMT_YUV444P ||
+        format == AV_PIX_FMT_YUVA444P)
+      return frame;
+    const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(format);
+    const AVPixelFormat target = desc && (desc->flags & AV_PIX_FMT_FLAG_ALPHA) ? AV_PIX_FMT_YUVA444P : AV_PIX_FMT_YUV444P;
+    if (!sws_) {
+      sws_.reset(sws_getContext(frame->width, frame->height, format, frame->width, frame->height, target, SWS_POINT,
+                                nullptr, nullptr, nullptr));
+      out_.reset(av_frame_alloc());
+      if (!sws_ || !out_) fail(path, "cannot convert the pictures to 8 bits");
+      out_->format = target;
+      out_->width = frame->width;
+      out_->height = frame->height;
+      if (av_frame_get_buffer(out_.get(), 0) < 0) throw std::bad_alloc();
+    }
+    sws_scale(sws_.get(), frame->data, frame->linesize, 0, frame->height, out_->data, out_->linesize);
+    return out_.get();
+  }
+
+private:
+  SwsPtr sws_;
+  FramePtr out_;
 };
 
 // One pass over the file: demux everything, decode the video and audio streams, hand each
@@ -171,6 +214,7 @@ void decode_file(const std::filesystem::path& path, Mp4Info& info,
   PacketPtr packet(av_packet_alloc());
   FramePtr frame(av_frame_alloc());
   if (!packet || !frame) throw std::bad_alloc();
+  To8Bit to_8bit;
 
   const auto receive = [&](StreamDecoder& d) {
     for (;;) {
@@ -180,15 +224,26 @@ void decode_file(const std::filesystem::path& path, Mp4Info& info,
       Mp4StreamInfo& s = *d.info;
       const double t = seconds(frame->best_effort_timestamp, d.stream->time_base);
       if (d.codec->codec_type == AVMEDIA_TYPE_VIDEO) {
-        if (s.decoded_frames == 0) s.first_frame_time = t;
+        if (s.decoded_frames == 0) {
+          s.first_frame_time = t;
+          const char* pix = av_get_pix_fmt_name(static_cast<AVPixelFormat>(frame->format));
+          s.decoded_pix_fmt = pix ? pix : "none";
+          const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(frame->format));
+          s.alpha = desc && (desc->flags & AV_PIX_FMT_FLAG_ALPHA);
+        }
         if (on_picture && d.stream == first_video) {
+          const AVFrame* planes = to_8bit.convert(path, frame.get());
           DecodedPicture picture;
           picture.index = s.decoded_frames;
           picture.time = t;
           picture.width = frame->width;
           picture.height = frame->height;
-          picture.luma = frame->data[0];
-          picture.luma_stride = frame->linesize[0];
+          picture.luma = planes->data[0];
+          picture.luma_stride = planes->linesize[0];
+          if (s.alpha) {
+            picture.alpha = planes->data[3];
+            picture.alpha_stride = planes->linesize[3];
+          }
           on_picture(picture);
         }
         ++s.decoded_frames;
@@ -266,6 +321,7 @@ std::vector<std::string> mp4_top_level_atoms(const std::filesystem::path& path) 
 Mp4Info probe_mp4(const std::filesystem::path& path) {
   Mp4Info info;
   decode_file(path, info, nullptr, nullptr);
+  if (info.format_name.find("mp4") == std::string::npos) return info;  // WebM, Matroska: no atoms
   info.top_level_atoms = mp4_top_level_atoms(path);
   const auto moov = std::find(info.top_level_atoms.begin(), info.top_level_atoms.end(), "moov");
   const auto mdat = std::find(info.top_level_atoms.begin(), info.top_level_atoms.end(), "mdat");

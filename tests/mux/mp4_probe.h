@@ -1,5 +1,6 @@
 #pragma once
-// Reading back an MP4 the way a player would (libavformat demux + libavcodec decode), for
+// Reading back a video (MP4, MOV, WebM) the way a player would (libavformat demux +
+// libavcodec decode; libvpx for VP9 with alpha, as FFmpeg's own VP9 decoder drops it), for
 // tests that check what voiceface wrote: streams, codecs, sizes, rates, start times,
 // durations, frame counts, the atom order (faststart) and the decoded sound.
 //
@@ -27,7 +28,9 @@ struct Mp4StreamInfo {
   double first_frame_time = 0;
 
   // Video.
-  std::string pix_fmt;      // "yuv420p"
+  std::string pix_fmt;      // "yuv420p" (the stream's)
+  std::string decoded_pix_fmt;  // what the decoder gave: "yuva420p" for VP9 with alpha
+  bool alpha = false;           // the decoded pictures have an alpha plane
   std::string color_space;  // "bt709", "unknown", ...
   std::string profile;      // "High", ...
   int width = 0;
@@ -45,7 +48,7 @@ struct Mp4StreamInfo {
 struct Mp4Info {
   std::string format_name;                   // "mov,mp4,m4a,3gp,3g2,mj2"
   double duration = 0;                       // seconds, the container's
-  std::vector<std::string> top_level_atoms;  // in file order: "ftyp", "moov", "free", "mdat", ...
+  std::vector<std::string> top_level_atoms;  // MP4/MOV, in file order: "ftyp", "moov", "free", "mdat", ...
   bool faststart = false;                    // "moov" comes before "mdat"
   std::vector<Mp4StreamInfo> streams;
 
@@ -84,8 +87,10 @@ struct DecodedPicture {
   double time = 0;         // its presentation time, seconds
   int width = 0;
   int height = 0;
-  const std::uint8_t* luma = nullptr;  // 8-bit Y plane (the stream must be 8-bit YUV)
+  const std::uint8_t* luma = nullptr;   // 8-bit Y plane (other depths are converted)
   int luma_stride = 0;
+  const std::uint8_t* alpha = nullptr;  // 8-bit alpha plane, full size; null without alpha
+  int alpha_stride = 0;
 };
 void for_each_video_frame(const std::filesystem::path& path, const std::function<void(const DecodedPicture&)>& visit);
 

@@ -1,8 +1,8 @@
-// Mp4Writer on real speech (RAVDESS takes, and sox conversions of them to other rates and
+// VideoWriter on real speech (RAVDESS takes, and sox conversions of them to other rates and
 // channel counts), checked by demuxing and decoding the result: streams, codecs, sizes,
 // rates, frame counts, start times, durations, atom order, the pictures (each frame
-// carries its own number, so order and timing are visible), and the decoded sound
-// against the source.
+// carries its own number, so order and timing are visible), the alpha plane of MOV
+// (ProRes 4444) and WebM (VP9), and the decoded sound against the source.
 #include <gtest/gtest.h>
 #include <sndfile.h>
 
@@ -424,6 +424,183 @@ TEST(Mp4WriterErrors, RowStrideShorterThanARowIsRejected) {
   EXPECT_THROW(writer.write_frame(pixels.data(), 64 * 3 - 1), std::invalid_argument);
   EXPECT_THROW(writer.write_frame(nullptr, 64 * 3), std::invalid_argument);
   EXPECT_EQ(writer.frames_written(), 0);
+}
+
+// ---------------------------------------------------------------- MOV and WebM, with alpha
+
+// The alpha the alpha tests draw at column x of a `width`-wide frame: 0 in the left
+// quarter, 255 in the right half, a linear ramp between.
+int alpha_at(int x, int width) {
+  const int from = width / 4, to = width / 2;
+  if (x < from) return 0;
+  if (x >= to) return 255;
+  return (x - from) * 255 / (to - from);
+}
+
+// The test pattern with that alpha, as BGRA.
+class AlphaPattern {
+public:
+  AlphaPattern(int width, int height)
+      : width_(width), height_(height), pattern_(width, height), pixels_(static_cast<std::size_t>(width * height) * 4) {}
+  void draw(std::int64_t n) {
+    pattern_.draw(n);
+    for (int y = 0; y < height_; ++y) {
+      const std::uint8_t* in = pattern_.data() + static_cast<std::size_t>(y) * pattern_.stride();
+      std::uint8_t* out = pixels_.data() + static_cast<std::size_t>(y * width_) * 4;
+      for (int x = 0; x < width_; ++x) {
+        out[4 * x] = in[3 * x];
+        out[4 * x + 1] = in[3 * x + 1];
+        out[4 * x + 2] = in[3 * x + 2];
+        out[4 * x + 3] = static_cast<std::uint8_t>(alpha_at(x, width_));
+      }
+    }
+  }
+  const std::uint8_t* data() const { return pixels_.data(); }
+  std::size_t stride() const { return static_cast<std::size_t>(width_) * 4; }
+  const TestPattern& pattern() const { return pattern_; }
+
+private:
+  int width_, height_;
+  TestPattern pattern_;
+  std::vector<std::uint8_t> pixels_;
+};
+
+struct AlphaCase {
+  Container container;
+  const char* video_codec;
+  const char* audio_codec;
+  int alpha_tolerance;        // ProRes codes alpha losslessly; VP9's is lossy
+  double time_tolerance;      // WebM stores milliseconds
+  double duration_tolerance;  // WebM's duration counts Opus's 6.5 ms of priming in
+};
+
+class AlphaContainers : public ::testing::TestWithParam<AlphaCase> {};
+
+TEST_P(AlphaContainers, FramesAlphaTimingAndSoundSurviveTheRoundTrip) {
+  const AlphaCase c = GetParam();
+  ScratchDir dir;
+  sox({first_take().string(), (dir / "take.wav").string(), "trim", "0", "1.3"});
+  const AudioClip clip = read_wav(dir / "take.wav");
+  VideoSettings settings;
+  settings.width = 256;
+  settings.height = 128;
+  settings.container = c.container;
+  settings.alpha = true;
+  const fs::path path = dir / ("out" + extension_of(c.container));
+  AlphaPattern pattern(settings.width, settings.height);
+  std::int64_t frames = 0;
+  {
+    VideoWriter writer(path, settings, clip);
+    for (std::int64_t n = 0; n < writer.frames_needed(); ++n) {
+      pattern.draw(n);
+      writer.write_frame(pattern.data(), pattern.stride());
+    }
+    writer.finish();
+    frames = writer.frames_written();
+    EXPECT_EQ(writer.audio_sample_rate(), 48000);
+  }
+  ASSERT_EQ(frames, settings.fps.frames_covering(clip.duration_seconds()));
+
+  const testing::Mp4Info info = testing::probe_mp4(path);
+  const testing::Mp4StreamInfo* video = info.video();
+  const testing::Mp4StreamInfo* audio = info.audio();
+  ASSERT_TRUE(video && audio);
+  EXPECT_EQ(video->codec_name, c.video_codec);
+  EXPECT_EQ(audio->codec_name, c.audio_codec);
+  EXPECT_TRUE(video->alpha) << video->decoded_pix_fmt;
+  EXPECT_EQ(video->decoded_frames, frames);
+  EXPECT_EQ(audio->channels, 1);
+  EXPECT_DOUBLE_EQ(video->first_frame_time, 0.0);
+  EXPECT_NEAR(audio->first_frame_time, 0.0, 1e-9);  // the decoder drops Opus's priming
+  EXPECT_GE(info.duration, settings.fps.time_of(frames) - 1e-6);
+  EXPECT_LE(info.duration, settings.fps.time_of(frames) + c.duration_tolerance + 1e-6);
+  if (c.container == Container::mov) {
+    EXPECT_TRUE(info.faststart);
+  }
+
+  std::int64_t pictures = 0, misnumbered = 0, mistimed = 0, wrong_alpha = 0;
+  testing::for_each_video_frame(path, [&](const testing::DecodedPicture& p) {
+    misnumbered += pattern.pattern().read_number(p) != p.index;
+    mistimed += std::abs(p.time - settings.fps.time_of(p.index)) > c.time_tolerance + 1e-6;
+    ASSERT_NE(p.alpha, nullptr);
+    for (int y = 40; y < p.height; y += 7)
+      for (int x = 0; x < p.width; ++x) {
+        // Away from the ramp's corners (a lossy codec rounds them), the alpha drawn.
+        if (std::abs(x - p.width / 4) < 3 || std::abs(x - p.width / 2) < 3) continue;
+        wrong_alpha += std::abs(p.alpha[y * p.alpha_stride + x] - alpha_at(x, p.width)) > c.alpha_tolerance;
+      }
+    ++pictures;
+  });
+  EXPECT_EQ(pictures, frames);
+  EXPECT_EQ(misnumbered, 0);
+  EXPECT_EQ(mistimed, 0);
+  EXPECT_EQ(wrong_alpha, 0);
+
+  // The sound, at 48 kHz: PCM sample for sample; Opus within a frame of the length.
+  const testing::DecodedAudio decoded = testing::decode_audio_track(path);
+  ASSERT_EQ(decoded.sample_rate, 48000);
+  if (c.container == Container::mov) {
+    EXPECT_EQ(decoded.frames(), clip.frames());
+  }
+  EXPECT_LE(std::abs(decoded.frames() - clip.frames()), 960);
+  const testing::Alignment best = testing::best_alignment(channel_of(clip, 0), decoded.channel(0), 1100);
+  EXPECT_EQ(best.lag, 0);
+  EXPECT_GT(best.correlation, 0.95);
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, AlphaContainers,
+                         ::testing::Values(AlphaCase{Container::mov, "prores", "pcm_s16le", 1, 0.0, 0.0},
+                                           AlphaCase{Container::webm, "vp9", "opus", 6, 0.0005, 0.008}),
+                         [](const auto& test) { return to_string(test.param.container); });
+
+TEST(VideoWriter, OpaqueMovAndWebmHaveNoAlphaPlane) {
+  ScratchDir dir;
+  const AudioClip clip = tone(0.4);
+  for (const Container container : {Container::mov, Container::webm}) {
+    VideoSettings settings;
+    settings.width = 128;
+    settings.height = 64;
+    settings.container = container;
+    const fs::path path = dir / ("opaque" + extension_of(container));
+    TestPattern pattern(128, 64);
+    VideoWriter writer(path, settings, clip);
+    for (std::int64_t n = 0; n < writer.frames_needed(); ++n) {
+      pattern.draw(n);
+      writer.write_frame(pattern.data(), pattern.stride());
+    }
+    writer.finish();
+    const testing::Mp4Info info = testing::probe_mp4(path);
+    EXPECT_FALSE(info.video()->alpha) << to_string(container) << " " << info.video()->decoded_pix_fmt;
+    EXPECT_EQ(info.video()->decoded_frames, writer.frames_needed());
+  }
+}
+
+TEST(VideoWriter, ContainerNamesAndExtensions) {
+  for (const Container c : containers()) {
+    EXPECT_EQ(parse_container(to_string(c)), c);
+    EXPECT_EQ(container_for_extension("a/b" + extension_of(c)), c);
+  }
+  EXPECT_EQ(container_for_extension("x.MOV"), Container::mov);
+  EXPECT_EQ(container_for_extension("x.m4v"), Container::mp4);
+  EXPECT_FALSE(container_for_extension("x.mkv").has_value());
+  EXPECT_FALSE(container_for_extension("x").has_value());
+  EXPECT_THROW(parse_container("avi"), UsageError);
+  EXPECT_FALSE(supports_alpha(Container::mp4));
+  EXPECT_TRUE(supports_alpha(Container::mov) && supports_alpha(Container::webm));
+}
+
+TEST(Mp4WriterErrors, AlphaInAnMp4IsAUsageError) {
+  ScratchDir dir;
+  VideoSettings settings;
+  settings.alpha = true;
+  EXPECT_THROW(VideoWriter(dir / "a.mp4", settings, tone()), UsageError);
+  VideoSettings crf;
+  crf.container = Container::webm;
+  crf.crf = 63;  // VP9's scale goes to 63 ...
+  EXPECT_NO_THROW(VideoWriter(dir / "b.webm", crf, tone()));
+  crf.crf = 64;  // ... and no further
+  EXPECT_THROW(VideoWriter(dir / "c.webm", crf, tone()), UsageError);
+  EXPECT_FALSE(fs::exists(dir / "a.mp4"));
 }
 
 }  // namespace
