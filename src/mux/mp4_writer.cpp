@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cstdarg>
 #include <limits>
 #include <mutex>
@@ -180,37 +179,6 @@ AVPixelFormat pixel_format_for(Container container, bool alpha) {
 }
 
 }  // namespace
-
-std::string to_string(Container container) {
-  switch (container) {
-    case Container::mov: return "mov";
-    case Container::webm: return "webm";
-    default: return "mp4";
-  }
-}
-
-const std::vector<Container>& containers() {
-  static const std::vector<Container> all = {Container::mp4, Container::mov, Container::webm};
-  return all;
-}
-
-Container parse_container(const std::string& name) {
-  for (const Container c : containers())
-    if (name == to_string(c)) return c;
-  throw UsageError("unknown video format '" + name + "' (want mp4, mov or webm)");
-}
-
-std::optional<Container> container_for_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".mp4" || ext == ".m4v") return Container::mp4;
-  if (ext == ".mov") return Container::mov;
-  if (ext == ".webm") return Container::webm;
-  return std::nullopt;
-}
-
-std::string extension_of(Container container) { return "." + to_string(container); }
-bool supports_alpha(Container container) { return container != Container::mp4; }
 
 struct VideoWriter::State {
   std::filesystem::path path;

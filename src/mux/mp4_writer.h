@@ -16,27 +16,17 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <string>
-#include <vector>
 
 #include "audio/audio_clip.h"
 #include "common/frame_rate.h"
+#include "common/video_format.h"
 
 namespace voiceface::mux {
 
-enum class Container { mp4, mov, webm };
-
-// "mp4", "mov", "webm".
-std::string to_string(Container container);
-const std::vector<Container>& containers();
-// The container a name means; UsageError naming the choices otherwise.
-Container parse_container(const std::string& name);
-// The container an output's extension names (.mp4 .m4v, .mov, .webm, any case), if any.
-std::optional<Container> container_for_extension(const std::filesystem::path& path);
-// ".mp4", ".mov", ".webm"
-std::string extension_of(Container container);
-bool supports_alpha(Container container);
+// The containers and their names (to_string, parse_video_format, extension_of,
+// supports_alpha) are common/video_format.h's.
+using Container = VideoFormat;
 
 struct VideoSettings {
   int width = 512;   // even, > 0 (4:2:0 halves the chroma planes)

@@ -575,20 +575,6 @@ TEST(VideoWriter, OpaqueMovAndWebmHaveNoAlphaPlane) {
   }
 }
 
-TEST(VideoWriter, ContainerNamesAndExtensions) {
-  for (const Container c : containers()) {
-    EXPECT_EQ(parse_container(to_string(c)), c);
-    EXPECT_EQ(container_for_extension("a/b" + extension_of(c)), c);
-  }
-  EXPECT_EQ(container_for_extension("x.MOV"), Container::mov);
-  EXPECT_EQ(container_for_extension("x.m4v"), Container::mp4);
-  EXPECT_FALSE(container_for_extension("x.mkv").has_value());
-  EXPECT_FALSE(container_for_extension("x").has_value());
-  EXPECT_THROW(parse_container("avi"), UsageError);
-  EXPECT_FALSE(supports_alpha(Container::mp4));
-  EXPECT_TRUE(supports_alpha(Container::mov) && supports_alpha(Container::webm));
-}
-
 TEST(Mp4WriterErrors, AlphaInAnMp4IsAUsageError) {
   ScratchDir dir;
   VideoSettings settings;
