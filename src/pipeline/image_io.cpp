@@ -40,16 +40,20 @@ cv::Mat read_image_bgr(const fs::path& path) {
   return bgr;
 }
 
-void write_image(const cv::Mat& bgr, const fs::path& path, Overwrite overwrite) {
-  CV_Assert(bgr.type() == CV_8UC3);
+void write_image(const cv::Mat& image, const fs::path& path, Overwrite overwrite) {
+  CV_Assert(image.type() == CV_8UC3 || image.type() == CV_8UC4);
+  const int channels = image.channels();
   AtomicOutput output(path, overwrite);
   auto out = OIIO::ImageOutput::create(output.temp_path().string());
   if (!out) throw OutputError(file_message(path.string(), "no image writer for this extension: " + OIIO::geterror()));
   cv::Mat rgb;
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  const OIIO::ImageSpec spec(rgb.cols, rgb.rows, 3, OIIO::TypeDesc::UINT8);
+  cv::cvtColor(image, rgb, channels == 4 ? cv::COLOR_BGRA2RGBA : cv::COLOR_BGR2RGB);
+  OIIO::ImageSpec spec(rgb.cols, rgb.rows, channels, OIIO::TypeDesc::UINT8);
+  // OpenImageIO takes alpha in memory to be associated (premultiplied) and divides it out
+  // when a format stores it straight; ours is straight already.
+  if (channels == 4) spec.attribute("oiio:UnassociatedAlpha", 1);
   if (!out->open(output.temp_path().string(), spec) ||
-      !out->write_image(OIIO::TypeDesc::UINT8, rgb.data, 3, static_cast<OIIO::stride_t>(rgb.step)) ||
+      !out->write_image(OIIO::TypeDesc::UINT8, rgb.data, channels, static_cast<OIIO::stride_t>(rgb.step)) ||
       !out->close())
     throw OutputError(file_message(path.string(), "cannot write image: " + out->geterror()));
   output.commit();

@@ -14,8 +14,9 @@ namespace voiceface {
 // expanded, alpha is composited over black. Throws InputError naming the file.
 cv::Mat read_image_bgr(const std::filesystem::path& path);
 
-// Writes an 8-bit BGR image; the format follows the extension (.png, .jpg, .tif, ...).
+// Writes an 8-bit BGR image, or BGRA with straight alpha (an RGBA PNG, written as is:
+// PNG's alpha is straight too); the format follows the extension (.png, .jpg, .tif, ...).
 // Written to a temporary file and renamed, so a failed write leaves nothing behind.
-void write_image(const cv::Mat& bgr, const std::filesystem::path& path, Overwrite overwrite);
+void write_image(const cv::Mat& image, const std::filesystem::path& path, Overwrite overwrite);
 
 }  // namespace voiceface

@@ -96,13 +96,13 @@ std::vector<PlannedOutput> planned_outputs(const OutputOptions& outputs) {
 void check_outputs(const OutputOptions& outputs) { check_outputs(planned_outputs(outputs), outputs.overwrite); }
 
 void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, cv::Size size,
-                   const FrameFunction& draw, const OutputOptions& outputs, ProgressSink& progress) {
+                   const FrameFunction& draw, const OutputOptions& outputs, ProgressSink& progress, bool alpha) {
   if (!outputs.has_any()) throw UsageError("nothing to write");
   if (frames <= 0) throw InputError(file_message(audio.source, "audio is too short for a single video frame"));
 
   std::optional<AtomicOutput> video_file;
-  std::optional<mux::Mp4Writer> video;
-  // Mp4Writer's messages name the hidden temporary file it writes; say which output it is.
+  std::optional<mux::VideoWriter> video;
+  // VideoWriter's messages name the hidden temporary file it writes; say which output it is.
   const auto writing_video = [&](const auto& action) {
     try {
       action();
@@ -119,6 +119,8 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
     settings.crf = outputs.crf;
     settings.preset = outputs.preset;
     settings.threads = outputs.threads;
+    settings.container = outputs.video_format;
+    settings.alpha = alpha;
     writing_video([&] { video.emplace(video_file->temp_path(), settings, audio); });
   }
   std::optional<PngDirectory> png_dir;
@@ -138,11 +140,12 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
   std::size_t next_sheet = 0;
   for (std::int64_t n = 0; n < frames; ++n) {
     const cv::Mat& frame = draw(n);
-    CV_Assert(frame.type() == CV_8UC3 && frame.size() == size);
+    CV_Assert(frame.type() == (alpha ? CV_8UC4 : CV_8UC3) && frame.size() == size);
     if (video) writing_video([&] { video->write_frame(frame.data, frame.step); });
     if (png_dir) png_dir->write(n, frame);
     while (next_sheet < sheet_frames.size() && sheet_frames[next_sheet] == n) {
-      sheet_tiles.push_back(frame.clone());
+      // A transparent frame is shown over a checkerboard, as editors show transparency.
+      sheet_tiles.push_back(alpha ? render::composite_over(frame, render::checkerboard(size)) : frame.clone());
       sheet_captions.push_back("frame " + std::to_string(n + 1) + "  " + format_time(rate.time_of(n)));
       ++next_sheet;
     }
@@ -165,6 +168,12 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
 
 void render_face_video(const AudioClip& audio, const AuTrack& track, cv::Size size, const FaceLook& look,
                        const OutputOptions& outputs, ProgressSink& progress) {
+  if (look.transparent) {
+    render::TransparentFaceRenderer renderer(size, look.style, look.gains, look.blink_seed);
+    write_outputs(audio, track.rate(), track.frames(), size,
+                  [&](std::int64_t n) -> const cv::Mat& { return renderer.render(track, n); }, outputs, progress, true);
+    return;
+  }
   render::FaceRenderer renderer(size, look.style, look.gains, look.blink_seed,
                                 look.background ? &*look.background : nullptr);
   write_outputs(audio, track.rate(), track.frames(), size,
@@ -175,6 +184,8 @@ void render_comparison_video(const AudioClip& audio, const std::vector<render::L
                              cv::Size size, const FaceLook& look, const OutputOptions& outputs,
                              ProgressSink& progress) {
   if (tracks.empty()) throw UsageError("nothing to compare");
+  if (look.transparent)
+    throw UsageError("compare draws its chart over the background: --background transparent is for render, make and batch");
   render::CompareRenderer renderer(size, tracks, look.style, look.gains, look.blink_seed,
                                    look.background ? &*look.background : nullptr);
   const AuTrack& first = tracks.front().track;

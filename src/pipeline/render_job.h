@@ -1,8 +1,9 @@
 #pragma once
 // The render stage's orchestration: turn a function "frame n -> image" into the outputs
-// the user asked for (an MP4 with the original audio, a directory of PNG frames, a
-// contact sheet of sampled frames), with progress, each output written to a temporary
-// name and moved into place only when complete.
+// the user asked for (a video with the original audio: MP4, MOV or WebM; a directory of
+// PNG frames; a contact sheet of sampled frames), with progress, each output written to a
+// temporary name and moved into place only when complete. Frames are BGR, or BGRA with
+// straight alpha for a transparent background (MOV, WebM and RGBA PNGs keep the alpha).
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -16,6 +17,7 @@
 #include "common/atomic_output.h"
 #include "common/frame_rate.h"
 #include "common/progress.h"
+#include "common/video_format.h"
 #include "render/compare_layout.h"
 #include "render/face_renderer.h"
 #include "track/au_track.h"
@@ -23,13 +25,14 @@
 namespace voiceface {
 
 struct OutputOptions {
-  std::optional<std::filesystem::path> video;          // MP4
+  std::optional<std::filesystem::path> video;          // in video_format
+  VideoFormat video_format = VideoFormat::mp4;
   std::optional<std::filesystem::path> png_dir;        // frame_000001.png ...
   std::optional<std::filesystem::path> contact_sheet;  // one PNG of sampled frames
   int contact_sheet_frames = 12;
   Overwrite overwrite = Overwrite::refuse;
-  int crf = 20;                        // x264 quality: lower is better and larger
-  std::string preset = "veryfast";     // x264 speed/size trade-off
+  int crf = 20;                        // quality (x264 0-51, VP9 0-63): lower is better and larger
+  std::string preset = "veryfast";     // x264 speed/size trade-off (VP9: its speed)
   int threads = 0;                     // 0 = all cores
   bool has_any() const { return video || png_dir || contact_sheet; }
 };
@@ -40,11 +43,13 @@ std::vector<PlannedOutput> planned_outputs(const OutputOptions& outputs);
 void check_outputs(const OutputOptions& outputs);
 
 // Renders `frames` frames at `rate` with `draw` and writes the requested outputs.
-// `draw(n)` returns the image for frame n (BGR, all the same size, even dimensions for
-// video).
+// `draw(n)` returns the image for frame n (all the same size, even dimensions for video):
+// BGR (CV_8UC3), or with `alpha` BGRA with straight alpha (CV_8UC4), which needs a
+// format with alpha (UsageError for MP4); the contact sheet shows it over a checkerboard.
 using FrameFunction = std::function<const cv::Mat&(std::int64_t frame)>;
 void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, cv::Size size,
-                   const FrameFunction& draw, const OutputOptions& outputs, ProgressSink& progress);
+                   const FrameFunction& draw, const OutputOptions& outputs, ProgressSink& progress,
+                   bool alpha = false);
 
 // How the face looks; everything but the track.
 struct FaceLook {
@@ -52,13 +57,15 @@ struct FaceLook {
   render::RigGains gains;
   std::uint64_t blink_seed = 1;
   std::optional<cv::Mat> background;  // scaled to cover the frame; else the style's colour
+  bool transparent = false;           // no background at all: BGRA frames (render/face_renderer.h)
 };
 
 // One face driven by one track, over the whole audio.
 void render_face_video(const AudioClip& audio, const AuTrack& track, cv::Size size, const FaceLook& look,
                        const OutputOptions& outputs, ProgressSink& progress);
 
-// Several labelled tracks side by side over a strip chart of their AU curves.
+// Several labelled tracks side by side over a strip chart of their AU curves (on the
+// style's background: a transparent look is a UsageError).
 void render_comparison_video(const AudioClip& audio, const std::vector<render::LabelledTrack>& tracks,
                              cv::Size size, const FaceLook& look, const OutputOptions& outputs,
                              ProgressSink& progress);

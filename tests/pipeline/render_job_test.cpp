@@ -20,6 +20,7 @@ namespace voiceface {
 namespace {
 namespace fs = std::filesystem;
 using testing::ScratchDir;
+using testing::tone;
 
 std::vector<std::string> names_in(const fs::path& dir) {
   std::vector<std::string> names;
@@ -28,17 +29,6 @@ std::vector<std::string> names_in(const fs::path& dir) {
   return names;
 }
 
-// `seconds` of a 440 Hz tone at 48 kHz, mono.
-AudioClip tone(double seconds) {
-  AudioClip clip;
-  clip.source = "tone";
-  clip.sample_rate = 48000;
-  clip.channels = 1;
-  clip.samples.resize(static_cast<std::size_t>(std::lround(seconds * clip.sample_rate)));
-  for (std::size_t i = 0; i < clip.samples.size(); ++i)
-    clip.samples[i] = 0.5f * static_cast<float>(std::sin(2 * M_PI * 440 * static_cast<double>(i) / clip.sample_rate));
-  return clip;
-}
 
 // Records what a job reports.
 class RecordingProgress final : public ProgressSink {

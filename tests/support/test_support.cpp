@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -71,6 +72,17 @@ ScratchDir::~ScratchDir() {
   std::error_code ec;
   fs::permissions(path_, fs::perms::owner_all, fs::perm_options::add, ec);
   fs::remove_all(path_, ec);
+}
+
+AudioClip tone(double seconds, int rate, float amplitude) {
+  AudioClip clip;
+  clip.source = "tone";
+  clip.sample_rate = rate;
+  clip.channels = 1;
+  clip.samples.resize(static_cast<std::size_t>(std::lround(seconds * rate)));
+  for (std::size_t i = 0; i < clip.samples.size(); ++i)
+    clip.samples[i] = amplitude * static_cast<float>(std::sin(2 * M_PI * 440 * static_cast<double>(i) / rate));
+  return clip;
 }
 
 void write_text(const fs::path& path, const std::string& text) {

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "audio/audio_clip.h"
+
 namespace voiceface::testing {
 
 // The repository root and the build directory.
@@ -58,6 +60,10 @@ public:
 private:
   std::filesystem::path path_;
 };
+
+// `seconds` of a 440 Hz tone at `rate`, mono, named "tone": audio for tests that need
+// a clip but not speech.
+AudioClip tone(double seconds, int rate = 48000, float amplitude = 0.5f);
 
 // Writes `text` to `path`.
 void write_text(const std::filesystem::path& path, const std::string& text);
