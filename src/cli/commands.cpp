@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/interrupt.h"
+#include "exports/exports.h"
 #include "jobs/batch.h"
 #include "jobs/jobs.h"
 
@@ -53,6 +54,21 @@ void Reporter::failed(int exit_code, const std::string& message) {
 
 namespace {
 
+// The expression knobs (docs/cli.md, "Expression").
+void add_expression_options(CLI::App* cmd, jobs::ExpressionSpec& e) {
+  cmd->add_flag("--mouth-only", e.mouth_only, "hold the upper face (brows, cheeks, eyes) neutral; no blinks");
+  cmd->add_option("--smile-bias", e.smile_bias, "mood offset on AU06 and AU12, -1 (glum) to 1 (beaming)")
+      ->capture_default_str();
+  cmd->add_option("--smoothing", e.smoothing_ms, "zero-phase Gaussian smoothing of the track, sigma in ms (0 = off)")
+      ->type_name("MS")
+      ->capture_default_str();
+  cmd->add_flag("--no-blinks", e.no_blinks, "eyes stay open (the track's AU45 and procedural blinks off)");
+  cmd->add_option_function<double>(
+         "--blink-rate", [&e](const double& rate) { e.blink_rate = rate; },
+         "procedural blinks at this many a minute (0-60), replacing the track's own")
+      ->type_name("PER_MIN");
+}
+
 void add_look_options(CLI::App* cmd, jobs::LookSpec& look, const std::string& default_size,
                       const std::string& size_help = "frame size WIDTHxHEIGHT (even numbers)") {
   look.size = default_size;
@@ -63,13 +79,19 @@ void add_look_options(CLI::App* cmd, jobs::LookSpec& look, const std::string& de
                                              ") or a style file (.json, see docs/face-rig.md)")
       ->capture_default_str();
   cmd->add_option("--gain", look.gains, "per-AU gain, e.g. --gain AU12=1.5 --gain AU26=0.8")->type_name("AU=G");
-  cmd->add_option("--background", look.background, "background colour (#rrggbb) or image file (PNG, JPEG, ...)");
+  cmd->add_option("--background", look.background,
+                  "background colour (#rrggbb), image file (PNG, JPEG, ...) or 'transparent' (mov, webm, PNG frames)");
   cmd->add_option("--seed", look.seed, "seed of the procedural blinks")->capture_default_str();
+  add_expression_options(cmd, look.expression);
 }
 
 void add_encode_options(CLI::App* cmd, jobs::OutputSpec& out) {
   cmd->add_flag("-y,--overwrite", out.overwrite, "replace output files that already exist");
-  cmd->add_option("--crf", out.crf, "H.264 quality, 0-51 (lower is better, larger)")->capture_default_str();
+  cmd->add_option("--format", out.format,
+                  "video format: mp4 (H.264 + AAC), mov (ProRes 4444 + PCM, alpha), webm (VP9 + Opus, alpha); "
+                  "default: from the output's extension, else mp4")
+      ->check(CLI::IsMember({"mp4", "mov", "webm"}));
+  cmd->add_option("--crf", out.crf, "quality: H.264 0-51, VP9 0-63 (lower is better, larger)")->capture_default_str();
   cmd->add_option("--preset", out.preset, "x264 preset (ultrafast ... veryslow)")
       ->check(CLI::IsMember({"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow",
                              "slower", "veryslow"}))
@@ -77,7 +99,7 @@ void add_encode_options(CLI::App* cmd, jobs::OutputSpec& out) {
 }
 
 void add_output_options(CLI::App* cmd, jobs::OutputSpec& out) {
-  cmd->add_option("-o,--output", out.video, "the MP4 to write");
+  cmd->add_option("-o,--output", out.video, "the video to write (.mp4, .mov, .webm)");
   cmd->add_option("--png-dir", out.png_dir, "also write every frame as PNG into this directory");
   cmd->add_option("--contact-sheet", out.contact_sheet, "also write a PNG sheet of sampled frames");
   add_encode_options(cmd, out);
@@ -91,11 +113,31 @@ CommandResult finish_batch(const jobs::BatchOptions& options, const jobs::BatchS
 
 // ---------------------------------------------------------------- make
 
+void add_export_option(CLI::App* cmd, std::vector<std::string>& exports, bool batch) {
+  cmd->add_option("--export", exports,
+                  batch ? "also write this export of each track beside its video: rhubarb-tsv, rhubarb-json, rhubarb-xml, "
+                          "arkit-csv, arkit-json, live2d-json (repeat)"
+                        : "also write an export of the track: FORMAT:FILE, FORMAT one of rhubarb-tsv, rhubarb-json, "
+                          "rhubarb-xml, arkit-csv, arkit-json, live2d-json (repeat)")
+      ->type_name(batch ? "FORMAT" : "FORMAT:FILE");
+}
+
+// A batch's --export names formats only: its files are named after each video.
+std::vector<std::string> batch_exports(const std::vector<std::string>& specs) {
+  for (const std::string& spec : specs) {
+    if (spec.find(':') != std::string::npos)
+      throw UsageError("--export " + spec + ": a batch names each export after its video; give the format alone");
+    exports::parse_export_format(spec);
+  }
+  return specs;
+}
+
 struct MakeArgs {
   std::vector<std::string> inputs;
   std::string out_dir, model, save_track;
   jobs::LookSpec look;
   jobs::OutputSpec out;
+  std::vector<std::string> exports;
 };
 
 CommandResult run_make(const MakeArgs& args, const GlobalArgs& global, Reporter& reporter) {
@@ -113,6 +155,7 @@ CommandResult run_make(const MakeArgs& args, const GlobalArgs& global, Reporter&
     options.save_track = args.save_track;
     options.look = args.look;
     options.outputs = args.out;
+    options.exports = args.exports;
     options.threads = global.threads;
     return {jobs::run_make(options, reporter.progress())};
   }
@@ -123,6 +166,7 @@ CommandResult run_make(const MakeArgs& args, const GlobalArgs& global, Reporter&
   options.model = args.model;
   options.look = args.look;
   options.encode = args.out;
+  options.exports = batch_exports(args.exports);
   options.threads = global.threads;
   return finish_batch(options, jobs::run_batch(options, reporter.progress()), reporter);
 }
@@ -143,6 +187,7 @@ CommandResult run_batch(BatchArgs args, const GlobalArgs& global, Reporter& repo
   options.model = args.model;
   options.report = args.report;
   options.shard = jobs::Shard::parse(args.shard);
+  options.exports = batch_exports(options.exports);
   options.threads = global.threads;
   return finish_batch(options, jobs::run_batch(options, reporter.progress()), reporter);
 }
@@ -161,6 +206,7 @@ std::vector<Command> register_commands(CLI::App& app) {
     cmd->add_option("--audio", args->audio, "the speech (WAV, FLAC, OGG, MP3, M4A, MP4, ...)")->required();
     add_look_options(cmd, args->look, "512x512");
     add_output_options(cmd, args->outputs);
+    add_export_option(cmd, args->exports, false);
     commands.push_back({cmd,
                         [args](const GlobalArgs& g, Reporter& r) {
                           args->threads = g.threads;
@@ -191,7 +237,10 @@ std::vector<Command> register_commands(CLI::App& app) {
     cmd->add_option("-o,--output", args->output, "the CSV to write (- for stdout)")->required();
     cmd->add_option("--model", args->model, "model file (default: the built-in model)");
     cmd->add_option("--fps", args->fps, "track frame rate")->capture_default_str();
-    cmd->add_flag("-y,--overwrite", args->overwrite, "replace the output if it exists");
+    cmd->add_option("--seed", args->seed, "seed of the blinks the exports carry (and of --blink-rate's)")->capture_default_str();
+    add_expression_options(cmd, args->expression);
+    add_export_option(cmd, args->exports, false);
+    cmd->add_flag("-y,--overwrite", args->overwrite, "replace the outputs if they exist");
     commands.push_back({cmd,
                         [args](const GlobalArgs& g, Reporter& r) {
                           args->threads = g.threads;
@@ -208,6 +257,7 @@ std::vector<Command> register_commands(CLI::App& app) {
     cmd->add_option("--save-track", args->save_track, "also write the predicted AU track (OpenFace CSV)");
     add_look_options(cmd, args->look, "512x512");
     add_output_options(cmd, args->out);
+    add_export_option(cmd, args->exports, false);
     commands.push_back({cmd, [args](const GlobalArgs& g, Reporter& r) { return run_make(*args, g, r); },
                         [args] { return args->inputs.empty() ? std::string() : args->inputs.front(); }});
   }
@@ -225,6 +275,7 @@ std::vector<Command> register_commands(CLI::App& app) {
     add_encode_options(cmd, args->options.encode);
     cmd->add_flag("--contact-sheet", args->options.contact_sheets, "also write NAME-sheet.png beside each video");
     cmd->add_flag("--track-out", args->options.tracks, "also write NAME.csv, the AU track each video shows");
+    add_export_option(cmd, args->options.exports, true);
     cmd->add_option("--compare", args->options.compare,
                     "make side-by-side videos: LABEL=truth (the manifest's track), LABEL=model:FILE, LABEL=model: (repeat)")
         ->type_name("LABEL=SPEC");

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   using namespace voiceface;
   using namespace voiceface::cli;
 
-  CLI::App app{"voiceface: speech to a talking cartoon face video (MP4, H.264 + AAC)"};
+  CLI::App app{"voiceface: speech to a talking cartoon face video (MP4, MOV with alpha, WebM with alpha, PNG frames)"};
   app.set_version_flag("--version", std::string("voiceface ") + VOICEFACE_VERSION);
   app.require_subcommand(1);
   app.fallthrough();

@@ -18,6 +18,7 @@
 #include "audio/decode.h"
 #include "common/error.h"
 #include "common/interrupt.h"
+#include "jobs/run_record.h"
 #include "pipeline/render_job.h"
 #include "pipeline/track_source.h"
 #include "track/openface_csv.h"
@@ -87,10 +88,10 @@ bool is_hidden(const fs::path& relative) {
   return false;
 }
 
-// "a/b/x.wav" -> "a/b/x.mp4"
-std::string output_name_for(const fs::path& relative_audio) {
+// "a/b/x.wav" -> "a/b/x.mp4" (or .mov, .webm)
+std::string output_name_for(const fs::path& relative_audio, VideoFormat format) {
   fs::path name = relative_audio;
-  name.replace_extension(".mp4");
+  name.replace_extension(extension_of(format));
   return name.lexically_normal().generic_string();
 }
 
@@ -145,7 +146,8 @@ std::vector<std::string> split_gains(const std::string& cell) {
   return gains;
 }
 
-void read_manifest(const fs::path& manifest, std::vector<BatchItem>& items) {
+void read_manifest(const fs::path& manifest, const std::string& format_flag, std::vector<BatchItem>& items) {
+  const VideoFormat batch_format = resolve_video_format(format_flag, "");
   std::ifstream in(manifest, std::ios::binary);
   if (!in) throw UsageError(file_message(manifest.string(), "cannot read the manifest"));
   std::string line;
@@ -175,11 +177,18 @@ void read_manifest(const fs::path& manifest, std::vector<BatchItem>& items) {
         throw UsageError(file_message(manifest.string(), where + "output '" + output +
                                                              "' must be a relative path inside the output directory"));
       fs::path name = fs::path(output).lexically_normal();
-      if (name.extension().empty()) name += ".mp4";
+      if (name.extension().empty()) name += extension_of(batch_format);
+      try {
+        item.format = resolve_video_format(format_flag, name);
+      } catch (const UsageError& e) {
+        throw UsageError(file_message(manifest.string(), where + e.what()));
+      }
       item.name = name.generic_string();
     } else {
       const fs::path relative = fs::path(audio).lexically_normal();
-      item.name = stays_inside(relative) ? output_name_for(relative) : output_name_for(relative.filename());
+      item.format = batch_format;
+      item.name = stays_inside(relative) ? output_name_for(relative, batch_format)
+                                         : output_name_for(relative.filename(), batch_format);
     }
     item.track = path_in_manifest(field("track"));
     item.model = path_in_manifest(field("model"));
@@ -190,7 +199,7 @@ void read_manifest(const fs::path& manifest, std::vector<BatchItem>& items) {
   }
 }
 
-void find_in_directory(const fs::path& dir, std::vector<BatchItem>& items) {
+void find_in_directory(const fs::path& dir, VideoFormat format, std::vector<BatchItem>& items) {
   std::vector<fs::path> found;
   std::error_code ec;
   for (fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end; it != end;
@@ -209,7 +218,8 @@ void find_in_directory(const fs::path& dir, std::vector<BatchItem>& items) {
   for (const fs::path& relative : found) {
     BatchItem item;
     item.audio = dir / relative;
-    item.name = output_name_for(relative);
+    item.format = format;
+    item.name = output_name_for(relative, format);
     items.push_back(std::move(item));
   }
 }
@@ -219,17 +229,19 @@ void find_in_directory(const fs::path& dir, std::vector<BatchItem>& items) {
 std::vector<BatchItem> plan_batch(const BatchOptions& options) {
   if (options.inputs.empty()) throw UsageError("batch needs at least one input (audio files, directories, manifest CSVs)");
   if (options.out_dir.empty()) throw UsageError("batch needs --out-dir DIR");
+  const VideoFormat format = resolve_video_format(options.encode.format, "");
   std::vector<BatchItem> all;
   for (const fs::path& input : options.inputs) {
     std::error_code ec;
     if (fs::is_directory(input, ec)) {
-      find_in_directory(input, all);
+      find_in_directory(input, format, all);
     } else if (lower(input.extension().string()) == ".csv") {
-      read_manifest(input, all);
+      read_manifest(input, options.encode.format, all);
     } else {  // an audio file, or a name that will fail as one (and be reported)
       BatchItem item;
       item.audio = input;
-      item.name = output_name_for(input.filename());
+      item.format = format;
+      item.name = output_name_for(input.filename(), format);
       all.push_back(std::move(item));
     }
   }
@@ -359,8 +371,10 @@ public:
     size_ = parse_size(options.look.size.empty() ? (comparing ? "1280x720" : "512x512") : options.look.size);
     rate_ = FrameRate::parse(options.look.fps);
     default_look_ = make_look(options.look);
+    expression_ = make_expression(options.look.expression, options.look.seed);
+    for (const std::string& name : options.exports) exports_.push_back(exports::parse_export_format(name));
     OutputSpec probe = options.encode;
-    probe.video = "probe.mp4";
+    probe.video = "probe";
     make_outputs(probe, 0);  // the encoder settings, checked once
     for (const std::string& spec : options.compare) {
       auto [label, what] = split_labelled_path(spec);
@@ -377,6 +391,37 @@ public:
   }
 
   void set_threads(int threads) { threads_ = threads; }
+
+  // Everything an item writes besides its video, beside it.
+  struct Extras {
+    fs::path sheet, track;
+    std::vector<exports::ExportRequest> exports;
+    fs::path record;
+  };
+  Extras extras(const BatchItem& item) const {
+    Extras x;
+    if (options_.contact_sheets) x.sheet = beside(item.output, "-sheet.png");
+    if (options_.tracks) x.track = beside(item.output, ".csv");
+    for (const exports::ExportFormat f : exports_) x.exports.push_back({f, beside(item.output, exports::export_suffix(f))});
+    if (!expression_.is_default()) x.record = record_path_for(item.output);
+    return x;
+  }
+  // Every file an item writes.
+  std::vector<fs::path> files(const BatchItem& item) const {
+    const Extras x = extras(item);
+    std::vector<fs::path> all = {item.output};
+    for (const fs::path& p : {x.sheet, x.track, x.record})
+      if (!p.empty()) all.push_back(p);
+    for (const auto& e : x.exports) all.push_back(e.file);
+    return all;
+  }
+  // UsageError before any work: a transparent batch writing an MP4.
+  void check_formats(const std::vector<BatchItem>& items) const {
+    for (const BatchItem& item : items)
+      if (default_look_.transparent && !supports_alpha(item.format))
+        throw UsageError(file_message(item.output.string(), "an MP4 (H.264) cannot be transparent: with --background "
+                                                            "transparent give --format mov or webm"));
+  }
 
   ItemOutcome run(const BatchItem& item, ProgressSink& progress) {
     const auto started = Clock::now();
@@ -428,45 +473,74 @@ private:
       spec.gains.insert(spec.gains.end(), item.gains.begin(), item.gains.end());
       look = make_look(spec);
     }
+    const Extras extra = extras(item);
     OutputSpec spec = options_.encode;
     spec.video = item.output;
-    if (options_.contact_sheets) spec.contact_sheet = beside(item.output, "-sheet.png");
+    spec.format = to_string(item.format);
+    spec.contact_sheet = extra.sheet;
     const OutputOptions outputs = make_outputs(spec, threads_);
-    const fs::path track_file = options_.tracks ? beside(item.output, ".csv") : fs::path();
+    const fs::path& track_file = extra.track;
     // Decoded first, so that an input that is not audio leaves no empty directory behind.
     const AudioClip audio = decode_audio(item.audio);
     outcome.audio_seconds = audio.duration_seconds();
     ensure_writable_directory(item.output.parent_path(), true);
     std::vector<PlannedOutput> planned = planned_outputs(outputs);
     if (!track_file.empty()) planned.push_back({track_file, false});
+    plan_exports(extra.exports, planned);
+    if (!extra.record.empty()) planned.push_back({extra.record, false});
     check_outputs(planned, outputs.overwrite);
     const std::int64_t frames = rate_.frames_covering(audio.duration_seconds());
     if (comparison_.empty()) {
-      const AuTrack track =
-          !item.track.empty()
-              ? CsvTrackSource("track", item.track).track_for(audio, rate_, frames, progress)
-              : ModelTrackSource(model_label(item.model.empty() ? options_.model : item.model),
-                                 model(item.model.empty() ? options_.model : item.model), threads_)
-                    .track_for(audio, rate_, frames, progress);
+      const fs::path model_file = item.model.empty() ? options_.model : item.model;
+      const AuTrack track = apply_expression(
+          !item.track.empty() ? CsvTrackSource("track", item.track).track_for(audio, rate_, frames, progress)
+                              : ModelTrackSource(model_label(model_file), model(model_file), threads_)
+                                    .track_for(audio, rate_, frames, progress),
+          expression_);
       if (!track_file.empty()) write_openface_csv(track, track_file, outputs.overwrite);
       render_face_video(audio, track, size_, look, outputs, progress);
+      write_exports(track, expression_, extra.exports, {audio.source, audio.duration_seconds()}, outputs.overwrite);
+      if (!extra.record.empty()) write_run_record(record_of(item, spec, track_file, extra), extra.record, outputs.overwrite);
       return;
     }
     std::vector<render::LabelledTrack> tracks;
     for (const Compared& source : comparison_) {
       if (source.model) {
-        tracks.push_back({source.label, ModelTrackSource(source.label, source.model, threads_).track_for(audio, rate_, frames, progress)});
+        tracks.push_back({source.label, apply_expression(ModelTrackSource(source.label, source.model, threads_)
+                                                             .track_for(audio, rate_, frames, progress),
+                                                         expression_)});
       } else {
         if (item.track.empty())
           throw InputError(file_message(item.audio.string(), "--compare " + source.label +
                                                                  "=truth needs the manifest's 'track' column for this row"));
-        tracks.push_back({source.label, CsvTrackSource(source.label, item.track).track_for(audio, rate_, frames, progress)});
+        tracks.push_back({source.label,
+                          apply_expression(CsvTrackSource(source.label, item.track).track_for(audio, rate_, frames, progress),
+                                           expression_)});
       }
     }
     render_comparison_video(audio, tracks, size_, look, outputs, progress);
   }
 
+  // The record of one item: the make (or render, for a manifest row's track) it amounts to.
+  RunRecord record_of(const BatchItem& item, const OutputSpec& spec, const fs::path& track_file, const Extras& extra) const {
+    RunRecord r;
+    r.command = item.track.empty() ? "make" : "render";
+    r.audio = item.audio;
+    r.track = item.track;
+    r.model = item.model.empty() ? options_.model : item.model;
+    r.look = options_.look;
+    r.look.size = std::to_string(size_.width) + "x" + std::to_string(size_.height);
+    if (!item.style.empty()) r.look.style = item.style;
+    r.look.gains.insert(r.look.gains.end(), item.gains.begin(), item.gains.end());
+    r.outputs = spec;
+    r.track_file = item.track.empty() ? track_file : fs::path();
+    for (const auto& e : extra.exports) r.exports.push_back(exports::to_string(e.format) + ":" + e.file.string());
+    return r;
+  }
+
   const BatchOptions& options_;
+  Expression expression_;
+  std::vector<exports::ExportFormat> exports_;
   cv::Size size_;
   FrameRate rate_{30, 1};
   FaceLook default_look_;
@@ -487,9 +561,11 @@ BatchSummary run_batch(const BatchOptions& options, ProgressSink& progress) {
   const std::vector<BatchItem> items = plan_batch(options);
   if (options.jobs < 0) throw UsageError("--jobs must be 0 (one per core) or more");
   BatchRunner runner(options);
+  runner.check_formats(items);
   ensure_writable_directory(options.out_dir, true);
   BatchReport report(options.report);
-  for (const BatchItem& item : items) remove_stale_temporaries(item.output);
+  for (const BatchItem& item : items)
+    for (const fs::path& file : runner.files(item)) remove_stale_temporaries(file);
 
   const int budget = options.threads > 0 ? options.threads : cores();
   const int jobs = static_cast<int>(std::min<std::size_t>(std::max<std::size_t>(items.size(), 1),

@@ -7,7 +7,7 @@
 //    manifest CSVs (a header row; `audio` required; optional `output`, `style`, `gain`,
 //    `model`, `track`; relative paths are relative to the manifest).
 //  - Outputs mirror each input's path below the directory or manifest it was found
-//    through (`a/b/x.wav` -> `OUT/a/b/x.mp4`); a file named directly, or a manifest row
+//    through (`a/b/x.wav` -> `OUT/a/b/x.mp4`, or `.mov`/`.webm` with --format); a file named directly, or a manifest row
 //    whose audio lies outside the manifest's directory, gives `OUT/x.mp4`. Nothing is
 //    written outside OUT: a manifest `output` that is absolute or climbs out with `..` is
 //    a UsageError, and so are two inputs that would write the same output (both named),
@@ -50,6 +50,7 @@ struct BatchOptions {
   OutputSpec encode;            // crf, preset and overwrite; its paths are not used
   bool contact_sheets = false;  // also OUT/.../x-sheet.png
   bool tracks = false;          // also OUT/.../x.csv, the track each video shows
+  std::vector<std::string> exports;  // export format names: also OUT/.../x.rhubarb.tsv, x.arkit.json, ...
   // Non-empty: every output is a side-by-side comparison of these, "LABEL=truth" (the
   // manifest row's `track`), "LABEL=model:FILE" or "LABEL=model:" (the built-in model).
   std::vector<std::string> compare;
@@ -62,7 +63,8 @@ struct BatchOptions {
 // One input of the plan.
 struct BatchItem {
   std::filesystem::path audio;
-  std::string name;               // the output relative to OUT, '/'-separated: "a/b/x.mp4"
+  std::string name;               // the output relative to OUT, '/'-separated: "a/b/x.mp4" (.mov, .webm)
+  VideoFormat format = VideoFormat::mp4;
   std::filesystem::path output;   // OUT / name
   std::filesystem::path track;    // manifest `track`: render it instead of predicting
   std::filesystem::path model;    // manifest `model` (empty: the batch's)

@@ -5,6 +5,7 @@
 
 #include "audio/decode.h"
 #include "common/error.h"
+#include "jobs/run_record.h"
 #include "pipeline/image_io.h"
 #include "pipeline/track_source.h"
 #include "render/contact_sheet.h"
@@ -19,6 +20,36 @@ std::string main_output(const OutputOptions& outputs) {
   return outputs.video ? outputs.video->string() : outputs.png_dir ? outputs.png_dir->string() : outputs.contact_sheet->string();
 }
 
+// What a job writes about its track besides the frames: the exports and, when a knob is
+// set, the run record beside the main output.
+struct TrackWork {
+  Expression expression;
+  std::vector<exports::ExportRequest> exports;
+  fs::path record;  // empty: no knob set, no record
+
+  TrackWork(const ExpressionSpec& spec, std::uint64_t seed, const std::vector<std::string>& export_specs,
+            const fs::path& main)
+      : expression(make_expression(spec, seed)), exports(parse_exports(export_specs)) {
+    if (!expression.is_default() && !main.empty()) record = record_path_for(main);
+  }
+  void plan(std::vector<PlannedOutput>& planned) const {
+    plan_exports(exports, planned);
+    if (!record.empty()) planned.push_back({record, false});
+  }
+  // After the main outputs: the exports of `shown` and the record.
+  void finish(const AuTrack& shown, const AudioClip& audio, RunRecord run, Overwrite overwrite) const {
+    write_exports(shown, expression, exports, {audio.source, audio.duration_seconds()}, overwrite);
+    if (record.empty()) return;
+    for (const exports::ExportRequest& e : exports) run.exports.push_back(to_string(e.format) + ":" + e.file.string());
+    write_run_record(run, record, overwrite);
+  }
+};
+
+OutputSpec resolved(OutputSpec spec, const OutputOptions& outputs) {
+  if (outputs.video) spec.format = to_string(outputs.video_format);
+  return spec;
+}
+
 }  // namespace
 
 std::string run_render(const RenderOptions& options, ProgressSink& progress) {
@@ -26,12 +57,19 @@ std::string run_render(const RenderOptions& options, ProgressSink& progress) {
   const FrameRate rate = FrameRate::parse(options.look.fps);
   const FaceLook look = make_look(options.look);
   const OutputOptions outputs = make_outputs(options.outputs, options.threads);
-  check_outputs(outputs);
+  check_transparency(look, outputs);
+  const TrackWork work(options.look.expression, options.look.seed, options.exports, main_output(outputs));
+  std::vector<PlannedOutput> planned = planned_outputs(outputs);
+  work.plan(planned);
+  check_outputs(planned, outputs.overwrite);
 
   const AudioClip audio = decode_audio(options.audio);
   const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
-  const AuTrack track = CsvTrackSource("track", options.track).track_for(audio, rate, frames, progress);
+  const AuTrack track = apply_expression(CsvTrackSource("track", options.track).track_for(audio, rate, frames, progress),
+                                         work.expression);
   render_face_video(audio, track, size, look, outputs, progress);
+  work.finish(track, audio, {"render", options.audio, options.track, {}, options.look, resolved(options.outputs, outputs), {}, {}},
+              outputs.overwrite);
   return main_output(outputs);
 }
 
@@ -42,6 +80,7 @@ std::string run_compare(const CompareOptions& options, ProgressSink& progress) {
   const FrameRate rate = FrameRate::parse(options.look.fps);
   const FaceLook look = make_look(options.look);
   const OutputOptions outputs = make_outputs(options.outputs, options.threads);
+  const Expression expression = make_expression(options.look.expression, options.look.seed);
   check_outputs(outputs);
 
   // Every source is opened before any work, so a bad model file fails at once.
@@ -59,7 +98,8 @@ std::string run_compare(const CompareOptions& options, ProgressSink& progress) {
   const AudioClip audio = decode_audio(options.audio);
   const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
   std::vector<render::LabelledTrack> tracks;
-  for (const auto& source : sources) tracks.push_back({source->label(), source->track_for(audio, rate, frames, progress)});
+  for (const auto& source : sources)
+    tracks.push_back({source->label(), apply_expression(source->track_for(audio, rate, frames, progress), expression)});
   render_comparison_video(audio, tracks, size, look, outputs, progress);
   return main_output(outputs);
 }
@@ -68,17 +108,27 @@ std::string run_predict(const PredictOptions& options, ProgressSink& progress, s
   const FrameRate rate = FrameRate::parse(options.fps);
   const Overwrite overwrite = options.overwrite ? Overwrite::allow : Overwrite::refuse;
   const bool to_stdout = options.output == "-";
-  if (!to_stdout) check_outputs({{options.output, false}}, overwrite);
+  // A track written to stdout has no file to keep a record beside.
+  const TrackWork work(options.expression, options.seed, options.exports, to_stdout ? fs::path() : options.output);
+  std::vector<PlannedOutput> planned;
+  if (!to_stdout) planned.push_back({options.output, false});
+  work.plan(planned);
+  check_outputs(planned, overwrite);
   const auto model = load_model_or_default(options.model);
   const AudioClip audio = decode_audio(options.audio);
   const ModelTrackSource source(model_label(options.model), model, options.threads);
-  const AuTrack track = source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), progress);
-  if (to_stdout) {
+  const AuTrack track = apply_expression(
+      source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), progress), work.expression);
+  if (to_stdout)
     write_openface_csv(track, data_out);
-    return "";
-  }
-  write_openface_csv(track, options.output, overwrite);
-  return options.output.string();
+  else
+    write_openface_csv(track, options.output, overwrite);
+  LookSpec look;
+  look.fps = options.fps;
+  look.seed = options.seed;
+  look.expression = options.expression;
+  work.finish(track, audio, {"predict", options.audio, {}, options.model, look, {}, options.output, {}}, overwrite);
+  return to_stdout ? "" : options.output.string();
 }
 
 std::string run_make(const MakeOptions& options, ProgressSink& progress) {
@@ -86,21 +136,29 @@ std::string run_make(const MakeOptions& options, ProgressSink& progress) {
   const FrameRate rate = FrameRate::parse(options.look.fps);
   const FaceLook look = make_look(options.look);
   const OutputOptions outputs = make_outputs(options.outputs, options.threads);
+  check_transparency(look, outputs);
+  const TrackWork work(options.look.expression, options.look.seed, options.exports, main_output(outputs));
   std::vector<PlannedOutput> planned = planned_outputs(outputs);
   if (!options.save_track.empty()) planned.push_back({options.save_track, false});
+  work.plan(planned);
   check_outputs(planned, outputs.overwrite);
 
   const auto model = load_model_or_default(options.model);
   const ModelTrackSource source(model_label(options.model), model, options.threads);
   const AudioClip audio = decode_audio(options.input);
-  const AuTrack track = source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), progress);
+  const AuTrack track = apply_expression(
+      source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), progress), work.expression);
   if (!options.save_track.empty()) write_openface_csv(track, options.save_track, outputs.overwrite);
   render_face_video(audio, track, size, look, outputs, progress);
+  work.finish(track, audio,
+              {"make", options.input, {}, options.model, options.look, resolved(options.outputs, outputs), options.save_track, {}},
+              outputs.overwrite);
   return main_output(outputs);
 }
 
 std::string run_rig_sheet(const RigSheetOptions& options) {
   const FaceLook look = make_look(options.look);
+  if (look.transparent) throw UsageError("rig-sheet draws on the style's background: --background transparent is for render, make and batch");
   write_image(render::rig_sheet(look.style, options.tile), options.output,
               options.overwrite ? Overwrite::allow : Overwrite::refuse);
   return options.output.string();

@@ -8,10 +8,16 @@
 // progress events, and writing each output through a temporary file renamed into place.
 // It returns the path of the main thing it wrote, for the "done" line.
 //
+// Jobs that draw or write a track run it through the expression knobs first (LookSpec's
+// ExpressionSpec: pipeline/expression.h): the face, --save-track and the exports all show
+// that track. When a knob is set, the job also records its settings beside its main
+// output (run_record.h), so the render can be reproduced.
+//
 // Failures are exceptions (common/error.h): UsageError, InputError, OutputError, and
 // Interrupted (common/interrupt.h) when a signal stopped the work. batch.h's run_batch
 // reports per-input failures in its summary instead.
 #include <filesystem>
+#include <cstdint>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -26,6 +32,7 @@ struct RenderOptions {
   std::filesystem::path track, audio;
   LookSpec look;
   OutputSpec outputs;
+  std::vector<std::string> exports;  // "FORMAT:FILE" (exports/exports.h): of the track the face shows
   int threads = 0;  // 0 = all cores
 };
 std::string run_render(const RenderOptions& options, ProgressSink& progress);
@@ -47,6 +54,9 @@ struct PredictOptions {
   std::filesystem::path output;  // "-" writes to `data_out`
   std::filesystem::path model;   // empty: the built-in model
   std::string fps = "30";
+  ExpressionSpec expression;         // applied to the track written
+  std::uint64_t seed = 1;            // of the blinks written into the exports (and a --blink-rate)
+  std::vector<std::string> exports;  // "FORMAT:FILE"
   bool overwrite = false;
   int threads = 0;
 };
@@ -60,6 +70,7 @@ struct MakeOptions {
   std::filesystem::path save_track;  // also write the predicted track here
   LookSpec look;
   OutputSpec outputs;
+  std::vector<std::string> exports;  // "FORMAT:FILE"
   int threads = 0;
 };
 std::string run_make(const MakeOptions& options, ProgressSink& progress);

@@ -12,8 +12,10 @@ namespace fs = std::filesystem;
 
 TEST(CommandLine, HelpOfEveryCommandListsItsOptions) {
   // The options each command's --help must show (docs/cli.md documents them all).
-  const std::vector<std::string> look{"--size", "--fps", "--style", "--gain", "--background", "--seed"};
-  const std::vector<std::string> outputs{"-o,--output", "--png-dir", "--contact-sheet", "-y,--overwrite", "--crf", "--preset"};
+  const std::vector<std::string> look{"--size", "--fps", "--style", "--gain", "--background", "--seed",
+                                      "--mouth-only", "--smile-bias", "--smoothing", "--no-blinks", "--blink-rate"};
+  const std::vector<std::string> outputs{"-o,--output", "--png-dir", "--contact-sheet", "-y,--overwrite", "--format",
+                                         "--crf", "--preset"};
   auto join = [](std::vector<std::string> a, const std::vector<std::string>& b, const std::vector<std::string>& c) {
     a.insert(a.end(), b.begin(), b.end());
     a.insert(a.end(), c.begin(), c.end());
@@ -22,10 +24,12 @@ TEST(CommandLine, HelpOfEveryCommandListsItsOptions) {
   const std::map<std::string, std::vector<std::string>> commands{
       {"", {"--version", "--progress", "--quiet", "--threads", "render", "compare", "predict", "make", "rig-sheet",
             "train", "evaluate"}},
-      {"render", join({"--track", "--audio"}, look, outputs)},
+      {"render", join({"--track", "--audio", "--export"}, look, outputs)},
       {"compare", join({"--audio", "--track", "--model"}, look, outputs)},
-      {"make", join({"inputs", "--out-dir", "--model", "--save-track"}, look, outputs)},
-      {"predict", {"audio", "-o,--output", "--model", "--fps", "-y,--overwrite"}},
+      {"make", join({"inputs", "--out-dir", "--model", "--save-track", "--export"}, look, outputs)},
+      {"batch", join({"inputs", "--out-dir", "--track-out", "--export", "--format", "--crf", "--preset"}, look, {})},
+      {"predict", {"audio", "-o,--output", "--model", "--fps", "-y,--overwrite", "--seed", "--export", "--mouth-only",
+                   "--smile-bias", "--smoothing", "--no-blinks", "--blink-rate"}},
       {"rig-sheet", {"--style", "--gain", "--background", "--tile", "-o,--output", "-y,--overwrite"}},
       {"train", {"--data", "--arch", "--epochs", "-o,--output"}},
       {"evaluate", {"--model", "--data", "--actors"}},
@@ -92,7 +96,34 @@ INSTANTIATE_TEST_SUITE_P(
         BadCommandLine{"GarbageFps", {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--fps", "fast"},
                        "invalid frame rate 'fast'"},
         BadCommandLine{"BadGain", {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--gain", "AU12"},
-                       "invalid gain 'AU12'"}),
+                       "invalid gain 'AU12'"},
+        BadCommandLine{"UnknownFormat", {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--format", "gif"},
+                       "--format"},
+        BadCommandLine{"FormatContradictsTheName",
+                       {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--format", "webm"}, "out.webm"},
+        BadCommandLine{"TransparentMp4",
+                       {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--background", "transparent"},
+                       "--format mov"},
+        BadCommandLine{"TransparentCompare",
+                       {"compare", "--audio", "AUDIO", "--track", "TRACK", "-o", "OUT", "--background", "transparent"},
+                       "compare draws its chart"},
+        BadCommandLine{"SmileBiasOutOfRange",
+                       {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--smile-bias", "1.5"}, "--smile-bias"},
+        BadCommandLine{"NegativeSmoothing",
+                       {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--smoothing", "-20"}, "--smoothing"},
+        BadCommandLine{"BlinkRateAndNoBlinks",
+                       {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--blink-rate", "10", "--no-blinks"},
+                       "contradict"},
+        BadCommandLine{"BlinkRateTooHigh",
+                       {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--blink-rate", "100"}, "blink rate"},
+        BadCommandLine{"UnknownExport",
+                       {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--export", "papagayo:x.dat"},
+                       "unknown export format 'papagayo'"},
+        BadCommandLine{"ExportWithoutFile",
+                       {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--export", "rhubarb-tsv"},
+                       "FORMAT:FILE"},
+        BadCommandLine{"BatchExportWithFile",
+                       {"batch", "AUDIO", "--out-dir", "OUT", "--export", "rhubarb-tsv:x.tsv"}, "give the format alone"}),
     [](const ::testing::TestParamInfo<BadCommandLine>& param) { return param.param.name; });
 
 }  // namespace

@@ -63,6 +63,7 @@ double seconds(std::int64_t ts, AVRational tb) {
 }
 
 InputPtr open_input(const std::filesystem::path& path) {
+  av_log_set_level(AV_LOG_ERROR);  // libvpx announces its version at the info level
   AVFormatContext* raw = nullptr;
   int ret = avformat_open_input(&raw, path.c_str(), nullptr, nullptr);
   if (ret < 0) fail(path, "cannot open: " + av_error_text(ret));
