@@ -50,6 +50,33 @@ TEST(BatchPlan, DirectoriesMirrorRecursivelyAndPassOverHiddenAndNonAudioFiles) {
   EXPECT_EQ(items[0].output, dir / "out/a/b/x.mp4");
 }
 
+TEST(BatchPlan, OutputsTakeTheFormatsExtensionAndManifestNamesTheirOwn) {
+  ScratchDir dir;
+  copy_take(dir / "in/a/x.flac");
+  copy_take(dir / "in/y.flac");
+  BatchOptions options = options_for({dir / "in", dir / "in/y.flac"}, dir / "out");
+  options.encode.format = "webm";
+  const auto items = plan_batch(options);
+  EXPECT_EQ(names(items), (std::vector<std::string>{"a/x.webm", "y.webm"}));
+  for (const BatchItem& item : items) EXPECT_EQ(item.format, VideoFormat::webm);
+
+  // A manifest row's output keeps its extension, which says its format; without one it
+  // gets the batch's.
+  write_text(dir / "list.csv", "audio,output\nin/y.flac,plain\nin/y.flac,cut.mov\n");
+  const auto rows = plan_batch(options_for({dir / "list.csv"}, dir / "out"));
+  EXPECT_EQ(names(rows), (std::vector<std::string>{"plain.mp4", "cut.mov"}));
+  EXPECT_EQ(rows[1].format, VideoFormat::mov);
+  // ... and a row whose extension contradicts --format is refused, naming the line.
+  BatchOptions webm = options_for({dir / "list.csv"}, dir / "out");
+  webm.encode.format = "webm";
+  try {
+    plan_batch(webm);
+    FAIL() << "no exception";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("list.csv: line 3"), std::string::npos) << e.what();
+  }
+}
+
 TEST(BatchPlan, ShardsPartitionByOutputNameWhateverTheOrderAndAddingMovesNothing) {
   ScratchDir dir;
   std::vector<fs::path> files;
