@@ -115,14 +115,16 @@ constexpr std::array<const char*, 10> kX264Presets = {"ultrafast", "superfast", 
                                                       "medium",    "slow",      "slower",   "veryslow", "placebo"};
 
 // VP9's speed for each x264 preset name (libvpx's cpu-used: higher is faster), and whether
-// it needs the realtime deadline to get there.
+// it needs the realtime deadline to get there. The fast presets use realtime mode: at
+// veryfast (the default) it encodes a talking face about four times as fast as the good
+// mode's fastest speed, for files about a third larger.
 struct Vp9Speed {
   int cpu_used;
   bool realtime;
 };
 Vp9Speed vp9_speed_for(const std::string& preset) {
-  static const std::array<Vp9Speed, 10> speeds = {{{8, true}, {7, true}, {5, false}, {4, false}, {3, false},
-                                                   {2, false}, {1, false}, {1, false}, {0, false}, {0, false}}};
+  static const std::array<Vp9Speed, 10> speeds = {{{8, true}, {7, true}, {6, true}, {5, true}, {5, false},
+                                                   {4, false}, {3, false}, {2, false}, {1, false}, {0, false}}};
   for (std::size_t i = 0; i < kX264Presets.size(); ++i)
     if (preset == kX264Presets[i]) return speeds[i];
   return speeds[2];
