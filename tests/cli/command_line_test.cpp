@@ -107,6 +107,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCommandLine{"TransparentCompare",
                        {"compare", "--audio", "AUDIO", "--track", "TRACK", "-o", "OUT", "--background", "transparent"},
                        "compare draws its chart"},
+        BadCommandLine{"TransparentRigSheet", {"rig-sheet", "-o", "OUT", "--background", "transparent"},
+                       "rig-sheet draws on the style's background"},
         BadCommandLine{"SmileBiasOutOfRange",
                        {"render", "--track", "TRACK", "--audio", "AUDIO", "-o", "OUT", "--smile-bias", "1.5"}, "--smile-bias"},
         BadCommandLine{"NegativeSmoothing",
