@@ -25,7 +25,7 @@ function(voiceface_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
 endfunction()
 
-foreach(area common audio track render mux features model train pipeline jobs cli review slurm fuzz)
+foreach(area common audio track exports render mux features model train pipeline jobs cli review slurm fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
