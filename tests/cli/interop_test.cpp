@@ -149,9 +149,9 @@ TEST_P(TransparentVideo, AlphaIsCleanTheSoundIsInSyncAndOverlayLeavesNoHalo) {
                                  (dir / "over_%03d.png").string()});
   const RunResult composited = run_program("ffmpeg", overlay);
   ASSERT_EQ(composited.exit_code, 0) << composited.err;
-  for (const auto& [background, frames] : {std::pair<std::string, std::string>{"#" + std::string(kPicture).substr(2), "truth"},
-                                           std::pair<std::string, std::string>{"#000000", "black"}}) {
-    const std::vector<std::string> opaque = render(background, dir / frames);
+  for (const auto& [background, frame_dir] : {std::pair<std::string, std::string>{"#" + std::string(kPicture).substr(2), "truth"},
+                                              std::pair<std::string, std::string>{"#000000", "black"}}) {
+    const std::vector<std::string> opaque = render(background, dir / frame_dir);
     const RunResult drawn = run_voiceface(opaque);
     ASSERT_EQ(drawn.exit_code, 0) << show(opaque, drawn);
   }
