@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <random>
 #include <set>
 #include <system_error>
@@ -129,6 +130,17 @@ void move_into_place(const fs::path& from, const fs::path& to, Overwrite overwri
   std::error_code ec;
   fs::rename(from, to, ec);
   if (ec) throw OutputError(file_message(to.string(), "cannot move finished file into place: " + ec.message()));
+}
+
+void write_file_atomically(const fs::path& path, Overwrite overwrite, const std::function<void(std::ostream&)>& write) {
+  AtomicOutput output(path, overwrite);
+  std::ofstream file(output.temp_path(), std::ios::binary);
+  if (!file) throw OutputError(file_message(path.string(), std::string("cannot create: ") + std::strerror(errno)));
+  write(file);
+  file.close();
+  // errno still holds why the last write or the close failed (ENOSPC on a full disk).
+  if (!file) throw OutputError(file_message(path.string(), std::string("cannot write: ") + std::strerror(errno)));
+  output.commit();
 }
 
 void check_outputs(const std::vector<PlannedOutput>& outputs, Overwrite overwrite) {

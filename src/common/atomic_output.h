@@ -4,6 +4,8 @@
 // throws, the destructor removes the temporary and the target is left as it was.
 #include <cstddef>
 #include <filesystem>
+#include <functional>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,12 @@ void move_into_place(const std::filesystem::path& from, const std::filesystem::p
 
 // True when something, even a dangling symbolic link, has this name.
 bool name_taken(const std::filesystem::path& path);
+
+// A text (or any stream-written) file written through AtomicOutput: `write` fills the
+// stream, then the file is closed, checked and renamed into place. OutputError naming
+// `path` when it cannot be created or written (disk full); nothing is left behind.
+void write_file_atomically(const std::filesystem::path& path, Overwrite overwrite,
+                           const std::function<void(std::ostream&)>& write);
 
 // Checks that `dir` exists (creating it when `create` is set) and is writable; throws
 // OutputError naming it otherwise.

@@ -414,14 +414,7 @@ void write_openface_csv(const AuTrack& track, std::ostream& out) {
 }
 
 void write_openface_csv(const AuTrack& track, const fs::path& path, Overwrite overwrite) {
-  AtomicOutput output(path, overwrite);
-  std::ofstream file(output.temp_path(), std::ios::binary);
-  if (!file) throw OutputError(file_message(path.string(), std::string("cannot create: ") + std::strerror(errno)));
-  write_openface_csv(track, file);
-  file.close();
-  // errno still holds why the last write or the close failed (ENOSPC on a full disk).
-  if (!file) throw OutputError(file_message(path.string(), std::string("cannot write: ") + std::strerror(errno)));
-  output.commit();
+  write_file_atomically(path, overwrite, [&](std::ostream& file) { write_openface_csv(track, file); });
 }
 
 }  // namespace voiceface
