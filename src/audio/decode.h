@@ -23,9 +23,25 @@
 //    the damaged ones are skipped, as the ffmpeg tool does.
 //  - A file with no samples at all (an empty data chunk, a stream that decodes to nothing)
 //    is an InputError: nothing downstream can render or analyse zero seconds.
-//  - So is a sample rate outside kMinSampleRate..kMaxSampleRate (1 kHz to 768 kHz, from
-//    below telephone speech to above studio masters): such a header is damaged, and the
-//    16 kHz analysis signal of a "1 Hz" file would hold 16000 samples for each of its own.
+//  - An MP4/M4A whose index (the 'moov' box, which ffmpeg writes at the end unless told
+//    +faststart) was cut off cannot be decoded at all: an InputError that says so.
+//  - Every sample must be a finite number within ±kMaxSampleMagnitude (60 dB above full
+//    scale). A NaN, an infinity or a value like 1e30 in a float WAV is not sound but
+//    damage: the file is refused (InputError naming the first bad sample by number, time
+//    and channel) rather than rendered with a guess in its place. Replacing it with silence
+//    would hide the damage, and the AAC encoder and the features cannot take it as it is.
+//
+// Limits (InputError beyond them, checked before or while decoding, so that a lying header
+// or an endless stream costs neither time nor memory):
+//  - sample rate kMinSampleRate..kMaxSampleRate (1 kHz to 768 kHz, from below telephone
+//    speech to above studio masters): such a header is damaged, and the 16 kHz analysis
+//    signal of a "1 Hz" file would hold 16000 samples for each of its own (and its video,
+//    13 hours for a 1-second file);
+//  - 1 to kMaxChannels channels (libsndfile's own limit);
+//  - at most kMaxSamples samples in all channels together: 4 GiB as float, 6.2 hours of
+//    48 kHz mono, 3.1 hours of 48 kHz stereo. The clip is held in memory whole.
+//  A header's claimed length is only a hint: "10 hours" on a 1-second file reads the
+//  1 second, and reserves at most 64 MiB on its word.
 //
 // Every failure is a voiceface::InputError whose message is "<path>: <problem>", e.g.
 // "take.wav: corrupt or truncated header (libsndfile: Error in WAV file. No 'data' chunk
@@ -37,6 +53,7 @@
 // a WAV's LIST/INFO tag of 1.4 GB in a 500-byte file, before finding the file too short;
 // capped, such a header fails (an InputError) instead of taking the memory.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 
 #include "audio/audio_clip.h"
@@ -48,6 +65,9 @@ AudioClip decode_audio(const std::filesystem::path& path);
 
 inline constexpr int kMinSampleRate = 1000;
 inline constexpr int kMaxSampleRate = 768000;
+inline constexpr int kMaxChannels = 1024;
+inline constexpr std::int64_t kMaxSamples = std::int64_t{1} << 30;
+inline constexpr float kMaxSampleMagnitude = 1000.0f;
 
 // The largest single libav allocation (256 MiB). Far above any buffer the product needs
 // (a 8192x8192 video frame's largest plane is 64 MiB, audio packets and frames are KBs).

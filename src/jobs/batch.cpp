@@ -1,6 +1,7 @@
 #include "jobs/batch.h"
 
 #include <sched.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <array>
@@ -233,6 +234,22 @@ std::vector<BatchItem> plan_batch(const BatchOptions& options) {
     BatchItem planned = item;
     planned.output = options.out_dir / item.name;
     shard.push_back(std::move(planned));
+  }
+  // An output that is one of the inputs (make clip.mp4 --out-dir .) would be replaced by
+  // what was made from it: refused, before any work. Files are told apart by device and
+  // inode, so that a batch of thousands costs one stat per input and per output.
+  std::map<std::pair<dev_t, ino_t>, const BatchItem*> input_files;
+  for (const BatchItem& item : all) {
+    struct stat st {};
+    if (::stat(item.audio.c_str(), &st) == 0) input_files.emplace(std::make_pair(st.st_dev, st.st_ino), &item);
+  }
+  for (const BatchItem& item : shard) {
+    struct stat st {};
+    if (::stat(item.output.c_str(), &st) != 0) continue;
+    const auto same = input_files.find({st.st_dev, st.st_ino});
+    if (same != input_files.end())
+      throw OutputError(file_message(item.output.string(), "is also an input of this batch (" +
+                                                               same->second->audio.string() + "); write the outputs elsewhere"));
   }
   return shard;
 }

@@ -11,7 +11,8 @@
 //    whose audio lies outside the manifest's directory, gives `OUT/x.mp4`. Nothing is
 //    written outside OUT: a manifest `output` that is absolute or climbs out with `..` is
 //    a UsageError, and so are two inputs that would write the same output (both named),
-//    all before any work starts.
+//    all before any work starts; an output that is one of the inputs (the same file) is an
+//    OutputError then too, even with `overwrite`.
 //  - `--shard I/N` keeps the inputs whose output name (relative to OUT) hashes to I
 //    (FNV-1a 64 through MurmurHash3's finalizer, mod N): the same partition whatever the
 //    order of listing, and adding an input moves no other input between shards.

@@ -1,5 +1,8 @@
 #include "jobs/jobs.h"
 
+#include <cerrno>
+#include <cstring>
+#include <initializer_list>
 #include <memory>
 #include <ostream>
 
@@ -50,6 +53,20 @@ OutputSpec resolved(OutputSpec spec, const OutputOptions& outputs) {
   return spec;
 }
 
+// The files a look reads besides the audio (a style file, a background image): inputs an
+// output must not replace.
+std::vector<fs::path> look_files(const LookSpec& look) {
+  std::vector<fs::path> files;
+  if (fs::path(look.style).extension() == ".json") files.emplace_back(look.style);
+  if (!look.background.empty() && look.background[0] != '#') files.emplace_back(look.background);
+  return files;
+}
+
+std::vector<fs::path> with(std::vector<fs::path> files, std::initializer_list<fs::path> more) {
+  files.insert(files.end(), more);
+  return files;
+}
+
 }  // namespace
 
 std::string run_render(const RenderOptions& options, ProgressSink& progress) {
@@ -62,6 +79,7 @@ std::string run_render(const RenderOptions& options, ProgressSink& progress) {
   std::vector<PlannedOutput> planned = planned_outputs(outputs);
   work.plan(planned);
   check_outputs(planned, outputs.overwrite);
+  check_outputs_are_not_inputs(planned, with(look_files(options.look), {options.audio, options.track}));
 
   const AudioClip audio = decode_audio(options.audio);
   const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
@@ -82,6 +100,10 @@ std::string run_compare(const CompareOptions& options, ProgressSink& progress) {
   const OutputOptions outputs = make_outputs(options.outputs, options.threads);
   const Expression expression = make_expression(options.look.expression, options.look.seed);
   check_outputs(outputs);
+  std::vector<fs::path> inputs = with(look_files(options.look), {options.audio});
+  for (const auto& spec : options.tracks) inputs.push_back(split_labelled_path(spec).second);
+  for (const auto& spec : options.models) inputs.push_back(split_labelled_path(spec).second);
+  check_outputs_are_not_inputs(planned_outputs(outputs), inputs);
 
   // Every source is opened before any work, so a bad model file fails at once.
   std::vector<std::unique_ptr<TrackSource>> sources;
@@ -114,15 +136,21 @@ std::string run_predict(const PredictOptions& options, ProgressSink& progress, s
   if (!to_stdout) planned.push_back({options.output, false});
   work.plan(planned);
   check_outputs(planned, overwrite);
+  check_outputs_are_not_inputs(planned, {options.audio, options.model});
   const auto model = load_model_or_default(options.model);
   const AudioClip audio = decode_audio(options.audio);
   const ModelTrackSource source(model_label(options.model), model, options.threads);
   const AuTrack track = apply_expression(
       source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), progress), work.expression);
-  if (to_stdout)
+  if (to_stdout) {
     write_openface_csv(track, data_out);
-  else
+    // A full disk or a closed pipe behind stdout must not pass for success: the stream's
+    // state (for std::cout, stdio's) tells after a flush.
+    data_out.flush();
+    if (!data_out) throw OutputError(file_message("stdout", std::string("cannot write the track: ") + std::strerror(errno)));
+  } else {
     write_openface_csv(track, options.output, overwrite);
+  }
   LookSpec look;
   look.fps = options.fps;
   look.seed = options.seed;
@@ -142,6 +170,7 @@ std::string run_make(const MakeOptions& options, ProgressSink& progress) {
   if (!options.save_track.empty()) planned.push_back({options.save_track, false});
   work.plan(planned);
   check_outputs(planned, outputs.overwrite);
+  check_outputs_are_not_inputs(planned, with(look_files(options.look), {options.input, options.model}));
 
   const auto model = load_model_or_default(options.model);
   const ModelTrackSource source(model_label(options.model), model, options.threads);

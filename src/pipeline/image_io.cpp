@@ -1,6 +1,9 @@
 #include "pipeline/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -44,8 +47,16 @@ void write_image(const cv::Mat& image, const fs::path& path, Overwrite overwrite
   CV_Assert(image.type() == CV_8UC3 || image.type() == CV_8UC4);
   const int channels = image.channels();
   AtomicOutput output(path, overwrite);
-  auto out = OIIO::ImageOutput::create(output.temp_path().string());
+  // The image is encoded into memory and written by AtomicOutput, which checks every
+  // write: OpenImageIO's PNG writer ignores write errors, and on a full disk it left
+  // empty frames behind and reported success.
+  std::vector<unsigned char> encoded;
+  OIIO::Filesystem::IOVecOutput memory(encoded);
+  auto out = OIIO::ImageOutput::create(output.temp_path().string(), &memory);
   if (!out) throw OutputError(file_message(path.string(), "no image writer for this extension: " + OIIO::geterror()));
+  if (!out->supports("ioproxy"))
+    throw OutputError(file_message(path.string(), std::string("the ") + out->format_name() +
+                                                      " writer cannot encode into memory; write PNG instead"));
   cv::Mat rgb;
   cv::cvtColor(image, rgb, channels == 4 ? cv::COLOR_BGRA2RGBA : cv::COLOR_BGR2RGB);
   OIIO::ImageSpec spec(rgb.cols, rgb.rows, channels, OIIO::TypeDesc::UINT8);
@@ -56,6 +67,7 @@ void write_image(const cv::Mat& image, const fs::path& path, Overwrite overwrite
       !out->write_image(OIIO::TypeDesc::UINT8, rgb.data, channels, static_cast<OIIO::stride_t>(rgb.step)) ||
       !out->close())
     throw OutputError(file_message(path.string(), "cannot write image: " + out->geterror()));
+  output.write_temp(encoded.data(), encoded.size());
   output.commit();
 }
 
