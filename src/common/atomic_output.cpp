@@ -118,6 +118,17 @@ void AtomicOutput::commit() {
   committed_ = true;
 }
 
+void write_file_atomically(const fs::path& path, Overwrite overwrite, const std::function<void(std::ostream&)>& write) {
+  AtomicOutput output(path, overwrite);
+  std::ofstream file(output.temp_path(), std::ios::binary);
+  if (!file) throw OutputError(file_message(path.string(), std::string("cannot create: ") + std::strerror(errno)));
+  write(file);
+  file.close();
+  // errno still holds why the last write or the close failed (ENOSPC on a full disk).
+  if (!file) throw OutputError(file_message(path.string(), std::string("cannot write: ") + std::strerror(errno)));
+  output.commit();
+}
+
 void move_into_place(const fs::path& from, const fs::path& to, Overwrite overwrite) {
   if (overwrite == Overwrite::refuse) {
     // The target was free when the work started; something may have taken the name since.
@@ -130,17 +141,6 @@ void move_into_place(const fs::path& from, const fs::path& to, Overwrite overwri
   std::error_code ec;
   fs::rename(from, to, ec);
   if (ec) throw OutputError(file_message(to.string(), "cannot move finished file into place: " + ec.message()));
-}
-
-void write_file_atomically(const fs::path& path, Overwrite overwrite, const std::function<void(std::ostream&)>& write) {
-  AtomicOutput output(path, overwrite);
-  std::ofstream file(output.temp_path(), std::ios::binary);
-  if (!file) throw OutputError(file_message(path.string(), std::string("cannot create: ") + std::strerror(errno)));
-  write(file);
-  file.close();
-  // errno still holds why the last write or the close failed (ENOSPC on a full disk).
-  if (!file) throw OutputError(file_message(path.string(), std::string("cannot write: ") + std::strerror(errno)));
-  output.commit();
 }
 
 void check_outputs(const std::vector<PlannedOutput>& outputs, Overwrite overwrite) {

@@ -23,21 +23,6 @@ std::string main_output(const OutputOptions& outputs) {
   return outputs.video ? outputs.video->string() : outputs.png_dir ? outputs.png_dir->string() : outputs.contact_sheet->string();
 }
 
-// The files a look reads besides the audio (a style file, a background image): inputs an
-// output must not replace.
-std::vector<fs::path> look_files(const LookSpec& look) {
-  std::vector<fs::path> files;
-  if (fs::path(look.style).extension() == ".json") files.emplace_back(look.style);
-  if (!look.background.empty() && look.background[0] != '#' && look.background != "transparent")
-    files.emplace_back(look.background);
-  return files;
-}
-
-std::vector<fs::path> with(std::vector<fs::path> files, std::initializer_list<fs::path> more) {
-  files.insert(files.end(), more);
-  return files;
-}
-
 // What a job writes about its track besides the frames: the exports and, when a knob is
 // set, the run record beside the main output.
 struct TrackWork {
@@ -66,6 +51,20 @@ struct TrackWork {
 OutputSpec resolved(OutputSpec spec, const OutputOptions& outputs) {
   if (outputs.video) spec.format = to_string(outputs.video_format);
   return spec;
+}
+
+// The files a look reads besides the audio (a style file, a background image): inputs an
+// output must not replace.
+std::vector<fs::path> look_files(const LookSpec& look) {
+  std::vector<fs::path> files;
+  if (fs::path(look.style).extension() == ".json") files.emplace_back(look.style);
+  if (!look.background.empty() && look.background[0] != '#') files.emplace_back(look.background);
+  return files;
+}
+
+std::vector<fs::path> with(std::vector<fs::path> files, std::initializer_list<fs::path> more) {
+  files.insert(files.end(), more);
+  return files;
 }
 
 }  // namespace

@@ -172,19 +172,6 @@ Recipe recipe_for(Container container) {
   }
 }
 
-// The audio stream's channel count for a clip of `source` channels: the clip's own when
-// the encoder carries that many (it lists a layout of that count, or lists none, as PCM
-// does), otherwise 1, the clip mixed down to mono. A planar format is also held to the
-// AV_NUM_DATA_POINTERS planes one AVFrame holds. (AAC carries 1 to 8 channels: 32 were
-// refused after all the work.)
-int encoded_channels(const AVCodec* codec, AVSampleFormat format, int source) {
-  if (av_sample_fmt_is_planar(format) && source > AV_NUM_DATA_POINTERS) return 1;
-  if (!codec->ch_layouts) return source;
-  for (const AVChannelLayout* l = codec->ch_layouts; l->nb_channels != 0; ++l)
-    if (l->nb_channels == source) return source;
-  return 1;
-}
-
 AVPixelFormat pixel_format_for(Container container, bool alpha) {
   switch (container) {
     case Container::mov: return alpha ? AV_PIX_FMT_YUVA444P10LE : AV_PIX_FMT_YUV444P10LE;
@@ -217,10 +204,10 @@ struct VideoWriter::State {
   SwrPtr resampler;
   FifoPtr fifo;
   FramePtr audio_frame;
-  int channels = 0;                        // encoded: the clip's, or 1 when it is mixed down
-  std::vector<float> mono;                 // the mixed-down chunk, when the clip is mixed down
   std::vector<std::vector<std::uint8_t>> converted;  // resampler output: a buffer per plane
   int audio_frame_size = 0;                // samples per encoded audio frame
+  int channels = 0;                        // encoded: the clip's, or 1 when it is mixed down
+  std::vector<float> mono;                 // the mixed-down chunk, when the clip is mixed down
   std::int64_t next_source_frame = 0;      // next clip frame to hand to the resampler
   bool resampler_drained = false;
   bool audio_done = false;                 // the last (short or empty) AAC frame was sent
@@ -409,7 +396,8 @@ struct VideoWriter::State {
     c->sample_fmt = recipe.sample_format;
     c->sample_rate = rate;
     c->time_base = AVRational{1, rate};
-    channels = encoded_channels(codec, recipe.sample_format, audio->channels);
+    // An MP4's AAC has layouts for up to 8 channels; a clip with more is mixed down to mono.
+    channels = video.container == Container::mp4 ? aac_channels_for(audio->channels) : audio->channels;
     av_channel_layout_default(&c->ch_layout, channels);
     // Transparent for speech. AAC caps a channel at 6144 bits per 1024-sample frame, which
     // binds at low rates (48 kbit/s at 8 kHz); PCM has no bitrate to choose.
@@ -456,6 +444,18 @@ struct VideoWriter::State {
     if (ret < 0) throw std::runtime_error(message("out of memory for audio frames: " + av_error_text(ret)));
   }
 };
+
+int VideoWriter::aac_channels_for(int source_channels) {
+  if (source_channels <= 0)
+    throw UsageError("audio channel count must be positive, not " + std::to_string(source_channels));
+  const AVCodec* codec = find_encoder("aac");
+  // The encoder lists the layouts it can carry (it takes the default layout of each of
+  // their channel counts, which is what open_audio asks for).
+  if (!codec->ch_layouts) return source_channels <= 8 ? source_channels : 1;
+  for (const AVChannelLayout* l = codec->ch_layouts; l->nb_channels != 0; ++l)
+    if (l->nb_channels == source_channels) return source_channels;
+  return 1;
+}
 
 int VideoWriter::aac_rate_for(int source_rate) {
   if (source_rate <= 0) throw UsageError("audio sample rate must be positive, not " + std::to_string(source_rate));

@@ -44,10 +44,10 @@ public:
   // Opens `path` (exactly that path: the caller handles temp-file + rename) for
   // `video.container`. Throws UsageError for odd/zero sizes and unusable settings (alpha
   // in an MP4 among them), OutputError (naming the path) when it cannot write, InputError
-  // (naming audio.source) for audio the container's codec refuses. A clip with more
-  // channels than the codec carries (AAC: 8) gets a mono sound track, the mean of its
-  // channels, the signal the model hears. `audio` is read as the frames go by, not copied:
-  // it must outlive the writer.
+  // (naming audio.source) for audio the container's codec refuses. A clip with a channel
+  // count AAC has no layout for (aac_channels_for) is encoded in an MP4 as mono, the mean
+  // of its channels, the signal the model hears. `audio` is read as the frames go by, not
+  // copied: it must outlive the writer.
   VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio);
   // Frees everything. Without finish() the file is incomplete (no index): the caller's
   // AtomicOutput removes it.
@@ -78,6 +78,10 @@ public:
   // supports it; otherwise the smallest supported rate above it (no bandwidth is lost),
   // and 48000 or 44100 (whichever divides it) for rates above 48000.
   static int aac_rate_for(int source_rate);
+  // The AAC stream's channel count for a clip of `source_channels`: itself when the
+  // encoder has a layout of that many channels (1 to 8 with FFmpeg's native encoder),
+  // otherwise 1 (the clip mixed down to mono).
+  static int aac_channels_for(int source_channels);
 
 private:
   struct State;
