@@ -58,7 +58,8 @@ OutputSpec resolved(OutputSpec spec, const OutputOptions& outputs) {
 std::vector<fs::path> look_files(const LookSpec& look) {
   std::vector<fs::path> files;
   if (fs::path(look.style).extension() == ".json") files.emplace_back(look.style);
-  if (!look.background.empty() && look.background[0] != '#') files.emplace_back(look.background);
+  if (!look.background.empty() && look.background[0] != '#' && look.background != "transparent")
+    files.emplace_back(look.background);
   return files;
 }
 

@@ -396,8 +396,13 @@ struct VideoWriter::State {
     c->sample_fmt = recipe.sample_format;
     c->sample_rate = rate;
     c->time_base = AVRational{1, rate};
-    // An MP4's AAC has layouts for up to 8 channels; a clip with more is mixed down to mono.
-    channels = video.container == Container::mp4 ? aac_channels_for(audio->channels) : audio->channels;
+    // An MP4's AAC has layouts for up to 8 channels, and a WebM's Opus takes 1 to 8 without
+    // a mapping family of its own (32 were refused, after all the work); a clip with more
+    // is mixed down to mono. PCM carries any number.
+    constexpr int kOpusMaxChannels = 8;
+    channels = video.container == Container::mp4    ? aac_channels_for(audio->channels)
+               : video.container == Container::webm ? (audio->channels <= kOpusMaxChannels ? audio->channels : 1)
+                                                     : audio->channels;
     av_channel_layout_default(&c->ch_layout, channels);
     // Transparent for speech. AAC caps a channel at 6144 bits per 1024-sample frame, which
     // binds at low rates (48 kbit/s at 8 kHz); PCM has no bitrate to choose.

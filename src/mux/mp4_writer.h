@@ -46,8 +46,8 @@ public:
   // in an MP4 among them), OutputError (naming the path) when it cannot write, InputError
   // (naming audio.source) for audio the container's codec refuses. A clip with a channel
   // count AAC has no layout for (aac_channels_for) is encoded in an MP4 as mono, the mean
-  // of its channels, the signal the model hears. `audio` is read as the frames go by, not
-  // copied: it must outlive the writer.
+  // of its channels, the signal the model hears; so is one with more than Opus's 8 in a
+  // WebM. `audio` is read as the frames go by, not copied: it must outlive the writer.
   VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio);
   // Frees everything. Without finish() the file is incomplete (no index): the caller's
   // AtomicOutput removes it.

@@ -335,6 +335,24 @@ TEST(HostileNames, LeadingDash) {
   EXPECT_FALSE(fs::exists(work / "bare.mp4"));
 }
 
+// The 32-channel file in the other containers: MOV's PCM keeps every channel, WebM's Opus
+// (1 to 8) gets the mono mix, as MP4's AAC does in the matrix above.
+TEST(HostileFormats, ThirtyTwoChannelsInEveryContainer) {
+  ScratchDir out;
+  for (const auto& [name, channels] : {std::pair<std::string, int>{"face.mov", 32}, {"face.webm", 1}}) {
+    RunSpec spec;
+    spec.args = voiceface_args({"render", "--audio", in_corpus("audio-32-channels.wav"), "--track",
+                                in_corpus("speech.csv"), "-o", (out / name).string(), "--size", "128x128"});
+    const BoundedRun run = run_bounded(spec);
+    expect_bounded(spec, run);
+    ASSERT_EQ(run.exit_code, 0) << describe_run(spec, run);
+    const Mp4Info info = probe_mp4(out / name);
+    ASSERT_TRUE(info.audio()) << name;
+    EXPECT_EQ(info.audio()->channels, channels) << name;
+  }
+  EXPECT_EQ(list_tree(out.path()), (std::vector<std::string>{"face.mov", "face.webm"}));
+}
+
 // ---------------------------------------------------------------- output directories
 
 struct OutputRun {
