@@ -27,6 +27,7 @@ extern "C" {
 #include <system_error>
 #include <vector>
 
+#include "audio/libav_handles.h"
 #include "common/error.h"
 
 namespace voiceface {
@@ -43,54 +44,15 @@ struct FileCloser {
   void operator()(std::FILE* file) const { std::fclose(file); }
 };
 
-struct FormatCloser {
-  void operator()(AVFormatContext* context) const { avformat_close_input(&context); }
-};
-using FormatPtr = std::unique_ptr<AVFormatContext, FormatCloser>;
+using libav::ChannelLayout;
+using libav::CodecPtr;
+using libav::Dictionary;
+using libav::FramePtr;
+using libav::PacketPtr;
+using libav::ResamplerPtr;
+using FormatPtr = libav::InputFormatPtr;
 
-struct CodecFreer {
-  void operator()(AVCodecContext* context) const { avcodec_free_context(&context); }
-};
-using CodecPtr = std::unique_ptr<AVCodecContext, CodecFreer>;
-
-struct PacketFreer {
-  void operator()(AVPacket* packet) const { av_packet_free(&packet); }
-};
-using PacketPtr = std::unique_ptr<AVPacket, PacketFreer>;
-
-struct FrameFreer {
-  void operator()(AVFrame* frame) const { av_frame_free(&frame); }
-};
-using FramePtr = std::unique_ptr<AVFrame, FrameFreer>;
-
-struct ResamplerFreer {
-  void operator()(SwrContext* context) const { swr_free(&context); }
-};
-using ResamplerPtr = std::unique_ptr<SwrContext, ResamplerFreer>;
-
-// Options for a libav call; whatever the call did not consume is freed here.
-struct Dictionary {
-  AVDictionary* entries = nullptr;
-  Dictionary() = default;
-  ~Dictionary() { av_dict_free(&entries); }
-  Dictionary(const Dictionary&) = delete;
-  Dictionary& operator=(const Dictionary&) = delete;
-};
-
-// An owned AVChannelLayout (it may hold a heap-allocated custom channel map).
-struct ChannelLayout {
-  AVChannelLayout layout{};
-  explicit ChannelLayout(int channels) { av_channel_layout_default(&layout, channels); }
-  ~ChannelLayout() { av_channel_layout_uninit(&layout); }
-  ChannelLayout(const ChannelLayout&) = delete;
-  ChannelLayout& operator=(const ChannelLayout&) = delete;
-};
-
-std::string av_error_text(int code) {
-  std::array<char, AV_ERROR_MAX_STRING_SIZE> text{};
-  if (av_strerror(code, text.data(), text.size()) < 0) return "libav error " + std::to_string(code);
-  return text.data();
-}
+std::string av_error_text(int code) { return libav::error_text(code); }
 
 [[noreturn]] void fail(const fs::path& path, const std::string& problem) {
   throw InputError(file_message(path.string(), problem));

@@ -14,14 +14,12 @@ extern "C" {
 #include <string>
 
 #include "audio/decode.h"
+#include "audio/libav_handles.h"
 
 namespace voiceface {
 namespace {
 
-struct ResamplerFreer {
-  void operator()(SwrContext* context) const { swr_free(&context); }
-};
-using ResamplerPtr = std::unique_ptr<SwrContext, ResamplerFreer>;
+using libav::ResamplerPtr;
 
 // Filter settings. 64 taps (at the lower rate; libswresample widens the filter by the
 // ratio when it decimates) with a Kaiser window (beta 9, the default) and a cutoff at 91%

@@ -61,10 +61,10 @@ std::vector<double> hann_window(int length) {
   return w;
 }
 
-double volume_normalization_gain(const std::vector<float>& samples, const FeatureConfig& config) {
+double active_speech_power(const std::vector<float>& samples, const FeatureConfig& config) {
   config.validate();
   const std::int64_t count = whole_frames(samples.size(), config);
-  if (count == 0) return 1.0;
+  if (count == 0) return 0.0;
   std::vector<double> energy(static_cast<std::size_t>(count));
   for (std::int64_t i = 0; i < count; ++i)
     energy[static_cast<std::size_t>(i)] =
@@ -76,7 +76,7 @@ double volume_normalization_gain(const std::vector<float>& samples, const Featur
   double reference = sorted[k];
   // Speech in under 5% of the frames: the loudest frame is the reference instead.
   if (reference <= 0.0) reference = *std::max_element(energy.begin(), energy.end());
-  if (reference <= 0.0) return 1.0;  // digital silence: nothing to normalize
+  if (reference <= 0.0) return 0.0;  // digital silence
 
   double sum = 0.0;
   std::int64_t active = 0;
@@ -86,7 +86,12 @@ double volume_normalization_gain(const std::vector<float>& samples, const Featur
       ++active;
     }
   }
-  return kTargetRms / std::sqrt(sum / static_cast<double>(active));
+  return sum / static_cast<double>(active);
+}
+
+double volume_normalization_gain(const std::vector<float>& samples, const FeatureConfig& config) {
+  const double power = active_speech_power(samples, config);
+  return power > 0.0 ? kTargetRms / std::sqrt(power) : 1.0;  // digital silence: nothing to normalize
 }
 
 AutocorrelationFrames autocorrelation_frames(const AnalysisSignal& signal, const FeatureConfig& config) {

@@ -71,6 +71,10 @@ std::vector<double> hann_window(int length);
 // The gain autocorrelation_frames applies to the signal (see "Volume" above); exposed for
 // tests and for tools that want to show it.
 double volume_normalization_gain(const std::vector<float>& samples, const FeatureConfig& config);
+// The mean square of the active-speech frames (see "Volume" above), the level that gain
+// brings to kTargetRms squared; 0 for digital silence or a signal shorter than one frame.
+// Also the speech level an SNR is measured against (degrade/degrade.h).
+double active_speech_power(const std::vector<float>& samples, const FeatureConfig& config);
 
 // First audio frame of the window centred on time t (may be negative or past the end:
 // copy_window zero-pads). The window's span, from its first frame's first sample to its

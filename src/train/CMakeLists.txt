@@ -4,6 +4,6 @@
 add_library(voiceface_train STATIC
   batch.cpp dataset.cpp evaluate.cpp losses.cpp metrics.cpp trainer.cpp validation.cpp)
 add_library(voiceface::train ALIAS voiceface_train)
-target_link_libraries(voiceface_train PUBLIC voiceface_model voiceface_audio voiceface::track voiceface_features
+target_link_libraries(voiceface_train PUBLIC voiceface_model voiceface_audio voiceface::track voiceface_features voiceface::degrade
   ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
 voiceface_warnings(voiceface_train)
