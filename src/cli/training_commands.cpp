@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "degrade/degrade.h"
 #include "model/model_spec.h"
 #include "train/dataset.h"
 #include "train/evaluate.h"
@@ -51,12 +52,14 @@ struct TrainArgs {
       batch_takes = defaults.batch_takes;
   double learning_rate = defaults.learning_rate;
   std::uint64_t seed = defaults.seed;
-  std::string output, log, resume;
+  std::string output, log, resume, augment = defaults.augment.text();
+  double augment_share = defaults.augment.share;
   bool overwrite = false;
 };
 
 struct EvaluateArgs {
-  std::string model, data, actors = "17,18,19,20", baseline_actors, csv, json;
+  std::string model, data, actors = "17,18,19,20", baseline_actors, csv, json, degrade;
+  std::uint64_t degrade_seed = 1;
   bool overwrite = false;
 };
 
@@ -76,7 +79,14 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
     cmd->add_option("--val-actors", args->val_actors, "validation actors, comma-separated")->capture_default_str();
     cmd->add_option("--train-actors", args->train_actors, "training actors (default: every other actor)");
     cmd->add_option("--lr", args->learning_rate, "Adam learning rate")->capture_default_str();
-    cmd->add_option("--seed", args->seed, "seed for initialization and shuffling")->capture_default_str();
+    cmd->add_option("--seed", args->seed, "seed for initialization, shuffling and augmentation")->capture_default_str();
+    cmd->add_option("--augment", args->augment,
+                    std::string("hear training takes through random degradations each epoch: none, all, or some of ") +
+                        train::kAugmentFamilies)
+        ->capture_default_str();
+    cmd->add_option("--augment-share", args->augment_share, "share of the training takes degraded each epoch")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     cmd->add_option("-o,--output", args->output, "the best model (by validation loss), .vfm")->required();
     cmd->add_option("--log", args->log, "per-epoch CSV log (train/validation position and motion terms, seconds)");
     cmd->add_option("--resume", args->resume, "continue from a checkpoint (OUTPUT.last.vfm) or a model file");
@@ -95,6 +105,8 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
                           options.train_actors = actors_or_none(args->train_actors);
                           options.learning_rate = args->learning_rate;
                           options.seed = args->seed;
+                          options.augment = train::parse_augment_recipe(args->augment);
+                          options.augment.share = args->augment_share;
                           options.threads = global.threads;
                           options.output = args->output;
                           options.log_csv = args->log;
@@ -134,6 +146,11 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
     cmd->add_option("--actors", args->actors, "actors to evaluate on, comma-separated")->capture_default_str();
     cmd->add_option("--baseline-actors", args->baseline_actors,
                     "actors the baselines are fitted on (default: the model's training actors)");
+    cmd->add_option("--degrade", args->degrade,
+                    "also under these conditions, comma-separated, e.g. clean,noise-white:20,noise-babble:10,"
+                    "reverb:0.5,telephone,mp3:64,opus:16 (docs/model.md lists them)");
+    cmd->add_option("--degrade-seed", args->degrade_seed, "seed of the noise and rooms --degrade draws")
+        ->capture_default_str();
     cmd->add_option("--csv", args->csv, "also write the table as CSV");
     cmd->add_option("--json", args->json, "also write the report as JSON");
     cmd->add_flag("-y,--overwrite", args->overwrite, "replace existing CSV/JSON files");
@@ -144,6 +161,9 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
                           options.data = args->data;
                           options.actors = actors_or_none(args->actors);
                           options.baseline_actors = actors_or_none(args->baseline_actors);
+                          if (!args->degrade.empty())
+                            options.degraded.conditions = degrade::parse_condition_list(args->degrade);
+                          options.degraded.degrade_seed = args->degrade_seed;
                           options.csv_output = args->csv;
                           options.json_output = args->json;
                           options.overwrite = args->overwrite;

@@ -18,6 +18,13 @@ public:
   AuTrack(FrameRate rate, std::vector<std::string> au_names, std::int64_t frames);
 
   FrameRate rate() const { return rate_; }
+  // The same frames at another rate: a recording played faster or slower, every frame's
+  // values kept, its time scaled (not retime.h's resampling onto another frame grid).
+  AuTrack with_rate(FrameRate rate) const {
+    AuTrack played = *this;
+    played.rate_ = rate;
+    return played;
+  }
   const std::vector<std::string>& au_names() const { return au_names_; }
   std::int64_t frames() const { return static_cast<std::int64_t>(valid_.size()); }
   double duration_seconds() const { return rate_.time_of(frames()); }

@@ -4,12 +4,15 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
+#include <random>
 #include <sstream>
 
 #include "common/error.h"
 #include "features/autocorrelation.h"
 #include "features/loudness.h"
 #include "model/predictor.h"
+#include "train/augment.h"
 
 namespace voiceface::train {
 
@@ -105,14 +108,17 @@ AuTrack predict_take(const model::Model& model, const Take& take, int threads) {
   return model::predict_track(model, frames, take.frames(), options, quiet);
 }
 
-const EvaluationRow* EvaluationReport::find(const std::string& au, const std::string& predictor) const {
+const EvaluationRow* EvaluationReport::find(const std::string& au, const std::string& predictor,
+                                            const std::string& condition) const {
+  const std::string wanted = !condition.empty() ? condition : conditions.empty() ? std::string("clean") : conditions.front();
   for (const EvaluationRow& row : rows)
-    if (row.au == au && row.predictor == predictor) return &row;
+    if (row.au == au && row.predictor == predictor && row.condition == wanted) return &row;
   return nullptr;
 }
 
 EvaluationReport evaluate(const model::Model& model, const Dataset& data, const std::vector<int>& actors,
-                          ProgressSink& progress, const std::vector<int>& baseline_actors, int threads) {
+                          ProgressSink& progress, const std::vector<int>& baseline_actors, int threads,
+                          const EvaluateConditions& degraded) {
   if (actors.empty()) throw UsageError("no actors to evaluate on");
   std::vector<std::size_t> model_columns;  // the data's column of each model AU
   for (const std::string& au : model.spec.aus) {
@@ -143,47 +149,66 @@ EvaluationReport evaluate(const model::Model& model, const Dataset& data, const 
   report.baseline_actors = baselines.actors;
   report.takes = static_cast<std::int64_t>(eval_takes.size());
 
-  // Per model AU, the clips of each predictor.
+  std::vector<degrade::Condition> conditions = degraded.conditions;
+  if (conditions.empty()) conditions.push_back(degrade::Condition{});
+  for (const degrade::Condition& c : conditions) report.conditions.push_back(c.name());
+  // Babble: the baseline actors' voices, never the evaluated ones.
+  degrade::Voices babble_voices;
+  for (std::size_t t : fit_takes) babble_voices.push_back(&data.takes[t].signal.samples);
+
   const std::size_t n_aus = model.spec.aus.size();
-  std::vector<std::vector<ClipSeries>> model_clips(n_aus), mean_clips(n_aus), loudness_clips(n_aus);
-  progress.begin("evaluate", static_cast<long>(eval_takes.size()));
+  progress.begin("evaluate", static_cast<long>(eval_takes.size() * conditions.size()));
   long done = 0;
-  for (std::size_t t : eval_takes) {
-    const Take& take = data.takes[t];
-    const AuTrack predicted = predict_take(model, take, threads);
-    const std::vector<float> envelope = loudness_envelope(take);
-    for (std::size_t a = 0; a < n_aus; ++a) {
-      const std::size_t column = model_columns[a];
-      ClipSeries ours, mean, loud;
-      for (std::int64_t n = 0; n < take.frames(); ++n) {
-        const float truth = take.labels.value(n, column);
-        const std::uint8_t valid = take.labels.valid(n) ? 1 : 0;
-        for (ClipSeries* clip : {&ours, &mean, &loud}) {
-          clip->truth.push_back(truth);
-          clip->valid.push_back(valid);
-        }
-        ours.predicted.push_back(predicted.value(n, a));
-        mean.predicted.push_back(baselines.training_mean[column]);
-        if (baselines.loudness[column]) {
-          const LinearFit& fit = *baselines.loudness[column];
-          const double v = fit.intercept + fit.slope * envelope[static_cast<std::size_t>(n)];
-          loud.predicted.push_back(static_cast<float>(std::clamp(v, 0.0, 5.0)));
-        }
+  for (const degrade::Condition& condition : conditions) {
+    // Per model AU, the clips of each predictor.
+    std::vector<std::vector<ClipSeries>> model_clips(n_aus), mean_clips(n_aus), loudness_clips(n_aus);
+    for (std::size_t t : eval_takes) {
+      const Take& clean = data.takes[t];
+      std::optional<Take> heard;
+      if (condition.kind != degrade::Kind::clean) {
+        // Seeded by the condition's name and the take: the same noise whatever the list.
+        std::string key = condition.name() + "/" + clean.source.name();
+        std::seed_seq sequence(key.begin(), key.end());
+        std::mt19937_64 rng(static_cast<std::uint64_t>(std::mt19937_64(sequence)()) ^ degraded.degrade_seed);
+        heard.emplace(degraded_take(clean, {AugmentStep{condition, 0}}, rng, babble_voices, data.features));
       }
-      model_clips[a].push_back(std::move(ours));
-      mean_clips[a].push_back(std::move(mean));
-      if (baselines.loudness[column]) loudness_clips[a].push_back(std::move(loud));
+      const Take& take = heard ? *heard : clean;
+      const AuTrack predicted = predict_take(model, take, threads);
+      const std::vector<float> envelope = loudness_envelope(take);
+      for (std::size_t a = 0; a < n_aus; ++a) {
+        const std::size_t column = model_columns[a];
+        ClipSeries ours, mean, loud;
+        for (std::int64_t n = 0; n < take.frames(); ++n) {
+          const float truth = take.labels.value(n, column);
+          const std::uint8_t valid = take.labels.valid(n) ? 1 : 0;
+          for (ClipSeries* clip : {&ours, &mean, &loud}) {
+            clip->truth.push_back(truth);
+            clip->valid.push_back(valid);
+          }
+          ours.predicted.push_back(predicted.value(n, a));
+          mean.predicted.push_back(baselines.training_mean[column]);
+          if (baselines.loudness[column]) {
+            const LinearFit& fit = *baselines.loudness[column];
+            const double v = fit.intercept + fit.slope * envelope[static_cast<std::size_t>(n)];
+            loud.predicted.push_back(static_cast<float>(std::clamp(v, 0.0, 5.0)));
+          }
+        }
+        model_clips[a].push_back(std::move(ours));
+        mean_clips[a].push_back(std::move(mean));
+        if (baselines.loudness[column]) loudness_clips[a].push_back(std::move(loud));
+      }
+      progress.advance(++done);
     }
-    progress.advance(++done);
+    for (std::size_t a = 0; a < n_aus; ++a) {
+      const std::string& au = model.spec.aus[a];
+      const std::string name = condition.name();
+      report.rows.push_back({name, au, kModelPredictor, compute_au_metrics(model_clips[a])});
+      report.rows.push_back({name, au, kMeanPredictor, compute_au_metrics(mean_clips[a])});
+      if (!loudness_clips[a].empty())
+        report.rows.push_back({name, au, kLoudnessPredictor, compute_au_metrics(loudness_clips[a])});
+    }
   }
   progress.end();
-
-  for (std::size_t a = 0; a < n_aus; ++a) {
-    const std::string& au = model.spec.aus[a];
-    report.rows.push_back({au, kModelPredictor, compute_au_metrics(model_clips[a])});
-    report.rows.push_back({au, kMeanPredictor, compute_au_metrics(mean_clips[a])});
-    if (!loudness_clips[a].empty()) report.rows.push_back({au, kLoudnessPredictor, compute_au_metrics(loudness_clips[a])});
-  }
   return report;
 }
 
@@ -210,7 +235,8 @@ EvaluationReport run_evaluation(const EvaluateOptions& options, ProgressSink& pr
   if (needed.empty()) throw UsageError("the data hold no take of the actors asked for");
   const Dataset data = load_dataset(needed, model.spec.aus, model.spec.features, progress);
 
-  EvaluationReport report = evaluate(model, data, options.actors, progress, fit_actors, options.threads);
+  EvaluationReport report =
+      evaluate(model, data, options.actors, progress, fit_actors, options.threads, options.degraded);
   report.model = options.model.empty() ? std::string("built-in default") : options.model.string();
   const Overwrite overwrite = options.overwrite ? Overwrite::allow : Overwrite::refuse;
   if (!options.csv_output.empty()) write_text_file(format_csv(report), options.csv_output, overwrite);
@@ -230,25 +256,57 @@ std::string format_table(const EvaluationReport& report) {
   char header[256];
   std::snprintf(header, sizeof header, "%-5s %-14s%7s%7s%8s%8s%9s%9s%9s%8s%8s\n", "AU", "predictor", "MAE", "RMSE",
                 "r clip", "r pool", "CCC clip", "CCC pool", "vel RMSE", "jitter", "truth j");
-  out << header;
-  for (const EvaluationRow& row : report.rows) {
-    const AuMetrics& m = row.metrics;
-    char name[64];
-    std::snprintf(name, sizeof name, "%-5s %-14s", row.au.c_str(), row.predictor.c_str());
-    out << name << cell(m.mae, 7, 3) << cell(m.rmse, 7, 3) << cell(m.pearson_clip_mean, 8, 3) << cell(m.pearson, 8, 3)
-        << cell(m.ccc_clip_mean, 9, 3) << cell(m.ccc, 9, 3) << cell(m.velocity_rmse, 9, 3)
-        << cell(m.jitter_predicted, 8, 3) << cell(m.jitter_truth, 8, 3) << "\n";
+  const bool several = report.conditions.size() > 1 || (report.conditions.size() == 1 && report.conditions[0] != "clean");
+  for (const std::string& condition : report.conditions) {
+    if (several) out << "Condition: " << condition << "\n";
+    out << header;
+    for (const EvaluationRow& row : report.rows) {
+      if (row.condition != condition) continue;
+      const AuMetrics& m = row.metrics;
+      char name[64];
+      std::snprintf(name, sizeof name, "%-5s %-14s", row.au.c_str(), row.predictor.c_str());
+      out << name << cell(m.mae, 7, 3) << cell(m.rmse, 7, 3) << cell(m.pearson_clip_mean, 8, 3) << cell(m.pearson, 8, 3)
+          << cell(m.ccc_clip_mean, 9, 3) << cell(m.ccc, 9, 3) << cell(m.velocity_rmse, 9, 3)
+          << cell(m.jitter_predicted, 8, 3) << cell(m.jitter_truth, 8, 3) << "\n";
+    }
+    if (several) out << "\n";
+  }
+  if (report.conditions.size() > 1) {
+    // The robustness at a glance: the model's pooled CCC and per-take r under each
+    // condition, and the loudness baseline's CCC where there is one.
+    out << "Summary: model CCC pool / r clip per condition (loudness baseline CCC pool in brackets)\n";
+    char line[256];
+    std::snprintf(line, sizeof line, "%-20s", "condition");
+    out << line;
+    for (const std::string& au : report.aus) {
+      std::snprintf(line, sizeof line, "%22s", au.c_str());
+      out << line;
+    }
+    out << "\n";
+    for (const std::string& condition : report.conditions) {
+      std::snprintf(line, sizeof line, "%-20s", condition.c_str());
+      out << line;
+      for (const std::string& au : report.aus) {
+        const EvaluationRow* ours = report.find(au, kModelPredictor, condition);
+        const EvaluationRow* loud = report.find(au, kLoudnessPredictor, condition);
+        std::string text = cell(ours->metrics.ccc, 0, 3) + " / " + cell(ours->metrics.pearson_clip_mean, 0, 3);
+        if (loud) text += " (" + cell(loud->metrics.ccc, 0, 3) + ")";
+        std::snprintf(line, sizeof line, "%22s", text.c_str());
+        out << line;
+      }
+      out << "\n";
+    }
   }
   return out.str();
 }
 
 std::string format_csv(const EvaluationReport& report) {
   std::ostringstream out;
-  out << "au,predictor,clips,frames,mae,rmse,pearson,ccc,mae_clip_mean,rmse_clip_mean,pearson_clip_mean,"
+  out << "condition,au,predictor,clips,frames,mae,rmse,pearson,ccc,mae_clip_mean,rmse_clip_mean,pearson_clip_mean,"
          "ccc_clip_mean,velocity_rmse,jitter_predicted,jitter_truth\n";
   for (const EvaluationRow& row : report.rows) {
     const AuMetrics& m = row.metrics;
-    out << row.au << ',' << row.predictor << ',' << m.clips << ',' << m.frames;
+    out << row.condition << ',' << row.au << ',' << row.predictor << ',' << m.clips << ',' << m.frames;
     for (double v : {m.mae, m.rmse, m.pearson, m.ccc, m.mae_clip_mean, m.rmse_clip_mean, m.pearson_clip_mean,
                      m.ccc_clip_mean, m.velocity_rmse, m.jitter_predicted, m.jitter_truth})
       out << ',' << csv_value(v);
@@ -274,13 +332,18 @@ nlohmann::json to_json(const AuMetrics& m) {
 }
 
 nlohmann::json to_json(const EvaluationReport& report) {
-  nlohmann::json aus = nlohmann::json::object();
-  for (const EvaluationRow& row : report.rows) aus[row.au][row.predictor] = to_json(row.metrics);
+  // "aus" holds the first condition's figures (clean unless --degrade says otherwise);
+  // "conditions" holds every condition's, by name.
+  nlohmann::json conditions = nlohmann::json::object();
+  for (const EvaluationRow& row : report.rows) conditions[row.condition]["aus"][row.au][row.predictor] = to_json(row.metrics);
+  const std::string first = report.conditions.empty() ? std::string("clean") : report.conditions.front();
   return {{"model", report.model},
           {"actors", report.actors},
           {"baseline_actors", report.baseline_actors},
           {"takes", report.takes},
-          {"aus", aus}};
+          {"condition_order", report.conditions},
+          {"aus", conditions.contains(first) ? conditions[first]["aus"] : nlohmann::json::object()},
+          {"conditions", conditions}};
 }
 
 void write_text_file(const std::string& text, const std::filesystem::path& path, Overwrite overwrite) {

@@ -21,6 +21,7 @@
 
 #include "common/atomic_output.h"
 #include "common/progress.h"
+#include "degrade/degrade.h"
 #include "track/au_track.h"
 #include "train/dataset.h"
 #include "train/metrics.h"
@@ -55,6 +56,7 @@ Baselines fit_baselines(const Dataset& data, const std::vector<std::size_t>& tak
 AuTrack predict_take(const model::Model& model, const Take& take, int threads = 0);
 
 struct EvaluationRow {
+  std::string condition = "clean";  // what the evaluated audio went through (degrade/degrade.h)
   std::string au;
   std::string predictor;  // kModelPredictor, kMeanPredictor, kLoudnessPredictor
   AuMetrics metrics;
@@ -66,18 +68,31 @@ struct EvaluationReport {
   std::vector<int> actors;             // evaluated on
   std::vector<int> baseline_actors;    // baselines fitted on
   std::int64_t takes = 0;
-  std::vector<EvaluationRow> rows;     // per AU: model, training mean, (rms loudness)
+  std::vector<std::string> conditions; // in the order asked for
+  std::vector<EvaluationRow> rows;     // per condition, per AU: model, training mean, (rms loudness)
 
-  const EvaluationRow* find(const std::string& au, const std::string& predictor) const;
+  // The row of an AU and predictor under `condition` (empty: the first condition).
+  const EvaluationRow* find(const std::string& au, const std::string& predictor, const std::string& condition = "") const;
 };
 
 // Evaluates the model on the takes of `actors` in `data` (which must hold the model's
 // AUs), the baselines fitted on `baseline_actors`' takes (empty: the model's recorded
 // training actors that `data` holds, else every actor of `data` not evaluated on).
 // UsageError when no take of `actors` is in the data, the baseline actors overlap them, or
-// the data lack one of the model's AUs. Progress: "evaluate", one unit per take.
+// the data lack one of the model's AUs. Progress: "evaluate", one unit per take and condition.
+//
+// Under each of `conditions` (empty: clean only) the evaluated takes' audio is degraded
+// (degrade/degrade.h; babble from the baseline actors' takes, so never the evaluated
+// voices), and the model and the loudness baseline hear the degraded audio; the labels
+// and the baselines' fits stay those of the clean takes. The noise of a condition on a take
+// depends on `degrade_seed`, the condition's name and the take, not on the list's order.
+struct EvaluateConditions {
+  std::vector<degrade::Condition> conditions;
+  std::uint64_t degrade_seed = 1;
+};
 EvaluationReport evaluate(const model::Model& model, const Dataset& data, const std::vector<int>& actors,
-                          ProgressSink& progress, const std::vector<int>& baseline_actors = {}, int threads = 0);
+                          ProgressSink& progress, const std::vector<int>& baseline_actors = {}, int threads = 0,
+                          const EvaluateConditions& degraded = {});
 
 // What `voiceface evaluate` needs in one call.
 struct EvaluateOptions {
@@ -85,6 +100,7 @@ struct EvaluateOptions {
   std::filesystem::path data;          // RAVDESS-layout directory or manifest CSV
   std::vector<int> actors{17, 18, 19, 20};
   std::vector<int> baseline_actors;    // see evaluate()
+  EvaluateConditions degraded;         // --degrade (empty: clean only)
   std::filesystem::path csv_output;    // optional
   std::filesystem::path json_output;   // optional
   bool overwrite = false;
@@ -94,9 +110,10 @@ struct EvaluateOptions {
 // and writes the CSV / JSON outputs asked for.
 EvaluationReport run_evaluation(const EvaluateOptions& options, ProgressSink& progress);
 
-// A table for people: one line per AU and predictor.
+// A table for people: one line per AU and predictor, a block per condition, and with
+// several conditions a summary of the model's figures under each.
 std::string format_table(const EvaluationReport& report);
-// One header line, then one row per EvaluationRow: au,predictor,clips,frames,mae,rmse,
+// One header line, then one row per EvaluationRow: condition,au,predictor,clips,frames,mae,rmse,
 // pearson,ccc,mae_clip_mean,rmse_clip_mean,pearson_clip_mean,ccc_clip_mean,velocity_rmse,
 // jitter_predicted,jitter_truth (undefined values empty).
 std::string format_csv(const EvaluationReport& report);

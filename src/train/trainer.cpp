@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -14,6 +15,7 @@
 
 #include "common/atomic_output.h"
 #include "common/error.h"
+#include "train/augment.h"
 #include "train/batch.h"
 #include "train/dataset.h"
 #include "train/evaluate.h"
@@ -315,7 +317,11 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
   if (valid_pairs(data, train_takes).empty())
     throw UsageError("the training takes have no pair of consecutive valid frames");
   std::vector<FrameRef> pairs;
-  BatchAssembler assembler(data, config, model.targets.mean, model.targets.stddev);
+  // With augmentation each epoch has its own degraded copy of the training takes, and an
+  // assembler over it; without, one assembler over the data serves every epoch.
+  std::optional<Dataset> epoch_data;
+  std::optional<BatchAssembler> assembler;
+  if (!options.augment.any()) assembler.emplace(data, config, model.targets.mean, model.targets.stddev);
   const ValidationSet validation(data, options.val_actors.empty() ? std::vector<std::size_t>{} : val_takes,
                                  model.targets);
 
@@ -371,6 +377,11 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
     const std::size_t batches = options.max_batches_per_epoch > 0
                                     ? std::min(batches_all, static_cast<std::size_t>(options.max_batches_per_epoch))
                                     : batches_all;
+    if (options.augment.any()) {
+      assembler.reset();
+      epoch_data.emplace(augmented_dataset(data, train_takes, options.augment, options.seed, epoch));
+      assembler.emplace(*epoch_data, config, model.targets.mean, model.targets.stddev);
+    }
     progress.begin("epoch " + std::to_string(epoch) + "/" + std::to_string(options.epochs), static_cast<long>(batches));
 
     double sum_position = 0, sum_motion = 0, sum_position_au = 0, sum_motion_au = 0;
@@ -384,7 +395,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
         const auto per = static_cast<std::size_t>(options.batch_takes);
         const std::size_t first = b * per;
         const BatchAssembler::SequenceBatch batch =
-            assembler.assemble_takes(epoch_takes.data() + first, std::min(per, epoch_takes.size() - first));
+            assembler->assemble_takes(epoch_takes.data() + first, std::min(per, epoch_takes.size() - first));
         if (batch.pairs == 0) continue;
         predicted = BatchAssembler::predict(*model.network, batch);
         targets = batch.targets;
@@ -392,7 +403,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
       } else {
         const std::size_t first = b * batch_size;
         count = std::min(batch_size, pairs.size() - first);
-        const BatchAssembler::Batch batch = assembler.assemble_pairs(pairs.data() + first, count);
+        const BatchAssembler::Batch batch = assembler->assemble_pairs(pairs.data() + first, count);
         predicted = BatchAssembler::predict(*model.network, batch);
         targets = batch.targets;
       }
@@ -458,6 +469,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
     model.info["aus"] = options.aus;
     model.info["normalization"] = {{"mean", model.targets.mean}, {"stddev", model.targets.stddev}};
     model.info["data"] = data_summary;
+    model.info["augment"] = {{"families", options.augment.text()}, {"share", options.augment.share}};
     model.info["training"] = {{"command", options.command_line},
                               {"commit", commit.empty() ? "unknown" : commit},
                               {"epochs", epoch},

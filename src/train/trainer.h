@@ -30,6 +30,7 @@
 
 #include "common/progress.h"
 #include "model/model_spec.h"
+#include "train/augment.h"
 #include "train/dataset.h"
 
 namespace voiceface::train {
@@ -66,6 +67,7 @@ struct TrainOptions {
   bool overwrite = false;                // replace existing output / log / checkpoint files
   int max_batches_per_epoch = 0;         // 0 = every pair each epoch (tests use a few)
   double clip_grad_norm = 0;             // 0 = off (the paper does not clip)
+  AugmentRecipe augment;                 // none by default (the paper trains on clean takes)
   std::string command_line;              // recorded in the model file
   std::string commit;                    // recorded in the model file; empty = read from the .git
                                          // of the working directory, else of the program's
