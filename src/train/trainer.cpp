@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <mutex>
 #include <numeric>
 #include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
 
+#include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
 
 #include "common/atomic_output.h"
@@ -165,6 +167,43 @@ void restore_rng(std::mt19937& rng, const std::string& state) {
   if (!in) throw InputError("the checkpoint's shuffling state is corrupt");
 }
 
+// torch's own generator draws the dropout masks; a resumed run needs it where the
+// interrupted one left it, or its epochs drop other units. Its state is a byte tensor,
+// kept as hex in the checkpoint.
+std::string torch_rng_state() {
+  at::Generator generator = at::detail::getDefaultCPUGenerator();
+  std::lock_guard<std::mutex> lock(generator.mutex());
+  const torch::Tensor state = generator.get_state().contiguous();
+  static const char* const kDigits = "0123456789abcdef";
+  std::string text;
+  const auto* bytes = state.data_ptr<std::uint8_t>();
+  for (std::int64_t i = 0; i < state.numel(); ++i) {
+    text += kDigits[bytes[i] >> 4];
+    text += kDigits[bytes[i] & 15];
+  }
+  return text;
+}
+
+void restore_torch_rng(const std::string& text) {
+  if (text.size() % 2 != 0) throw InputError("the checkpoint's dropout generator state is corrupt");
+  torch::Tensor state = torch::empty({static_cast<std::int64_t>(text.size() / 2)}, torch::kUInt8);
+  auto* bytes = state.data_ptr<std::uint8_t>();
+  const auto digit = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    throw InputError("the checkpoint's dropout generator state is corrupt");
+  };
+  for (std::size_t i = 0; i < text.size() / 2; ++i)
+    bytes[i] = static_cast<std::uint8_t>(digit(text[2 * i]) * 16 + digit(text[2 * i + 1]));
+  at::Generator generator = at::detail::getDefaultCPUGenerator();
+  std::lock_guard<std::mutex> lock(generator.mutex());
+  try {
+    generator.set_state(state);
+  } catch (const c10::Error&) {
+    throw InputError("the checkpoint's dropout generator state is corrupt");
+  }
+}
+
 }  // namespace
 
 fs::path default_checkpoint_path(const fs::path& output) {
@@ -292,6 +331,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
                                         " ms on other AUs or features than asked to resume with"));
     const nlohmann::json state = model.info.value("checkpoint", nlohmann::json::object());
     if (state.contains("rng")) restore_rng(rng, state.at("rng").get<std::string>());
+    if (state.contains("torch_rng")) restore_torch_rng(state.at("torch_rng").get<std::string>());
     if (state.contains("normalizer")) {
       RunningTermNormalizer::State s;
       s.position_average = state["normalizer"].at("position_average").get<double>();
@@ -366,6 +406,9 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
     // Sequence networks: the takes, shuffled, `batch_takes` a minibatch, with every pair.
     std::size_t batches_all = 0;
     if (sequences) {
+      // A fresh permutation of the takes' order, not of the last epoch's: the epoch's
+      // order then depends on the shuffling state alone, so a resumed run sees it too.
+      epoch_takes = train_takes;
       std::shuffle(epoch_takes.begin(), epoch_takes.end(), rng);
       const auto per = static_cast<std::size_t>(options.batch_takes);
       batches_all = (epoch_takes.size() + per - 1) / per;
@@ -483,6 +526,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
     model.info["licence"] = kRavdessLicenceNote;
     model.info["checkpoint"] = {{"epoch", epoch},
                                 {"rng", rng_state(rng)},
+                                {"torch_rng", torch_rng_state()},
                                 {"normalizer",
                                  {{"position_average", normalizer.state().position_average},
                                   {"motion_average", normalizer.state().motion_average},
