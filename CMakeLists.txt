@@ -58,6 +58,7 @@ add_subdirectory(src/exports)    # AuTrack -> Rhubarb cues, ARKit blendshapes, L
 add_subdirectory(render)         # AuTrack frame -> cartoon face image (OpenCV only)
 add_subdirectory(src/mux)        # frames + AudioClip -> MP4 (H.264 + AAC)
 add_subdirectory(src/features)   # AudioClip -> Karras autocorrelation features
+add_subdirectory(src/check)      # AudioClip + AuTrack -> sync report (lag, mouth open in silence/speech)
 add_subdirectory(src/model)      # networks, model file, AudioClip -> AuTrack predictor
 add_subdirectory(src/train)      # data sets, losses, trainer, evaluation metrics
 add_subdirectory(src/pipeline)   # track sources, rendering to outputs (MP4, PNG frames, sheets)

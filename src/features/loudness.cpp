@@ -7,9 +7,14 @@ namespace voiceface::features {
 
 std::vector<float> loudness_envelope(const std::vector<float>& samples, const FeatureConfig& config, FrameRate rate,
                                      std::int64_t frames) {
+  return loudness_envelope(samples, config, rate, frames, std::llround(AnalysisSignal::kSampleRate / rate.fps()));
+}
+
+std::vector<float> loudness_envelope(const std::vector<float>& samples, const FeatureConfig& config, FrameRate rate,
+                                     std::int64_t frames, std::int64_t window_samples) {
   const double gain = volume_normalization_gain(samples, config);
   const double sample_rate = AnalysisSignal::kSampleRate;
-  const auto length = std::max<std::int64_t>(1, std::llround(sample_rate / rate.fps()));
+  const auto length = std::max<std::int64_t>(1, window_samples);
   // Prefix sums of squares make every frame's window O(1).
   std::vector<double> prefix(samples.size() + 1, 0.0);
   for (std::size_t i = 0; i < samples.size(); ++i) prefix[i + 1] = prefix[i] + static_cast<double>(samples[i]) * samples[i];

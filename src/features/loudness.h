@@ -18,4 +18,11 @@ namespace voiceface::features {
 std::vector<float> loudness_envelope(const std::vector<float>& analysis_samples, const FeatureConfig& config,
                                      FrameRate rate, std::int64_t frames);
 
+// The same envelope sampled more finely than its window: at points 0..points-1 of `rate`,
+// each the RMS over `window_samples` (16 kHz samples) centred on the point. The sync check
+// (check/sync_report.h) samples a video frame's window every 10 ms, so that a lag can be
+// found to well below one frame. The one above is this with one frame period as window.
+std::vector<float> loudness_envelope(const std::vector<float>& analysis_samples, const FeatureConfig& config,
+                                     FrameRate rate, std::int64_t points, std::int64_t window_samples);
+
 }  // namespace voiceface::features
