@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "check/sync_report.h"
 #include "common/error.h"
 #include "common/interrupt.h"
 #include "exports/exports.h"
@@ -111,7 +112,8 @@ void add_output_options(CLI::App* cmd, jobs::OutputSpec& out) {
 // The summary line and the exit code of a batch: 5 when some inputs failed.
 CommandResult finish_batch(const jobs::BatchOptions& options, const jobs::BatchSummary& summary, Reporter& reporter) {
   reporter.progress().note(summary.text());
-  return {options.out_dir.string(), summary.failed > 0 ? kSomeInputsFailed : kDone};
+  if (summary.failed == 0) return {options.out_dir.string()};
+  return {options.out_dir.string(), kSomeInputsFailed, "some inputs failed (see the lines above, or the report)"};
 }
 
 // ---------------------------------------------------------------- make
@@ -193,6 +195,33 @@ CommandResult run_batch(BatchArgs args, const GlobalArgs& global, Reporter& repo
   options.exports = batch_exports(options.exports);
   options.threads = global.threads;
   return finish_batch(options, jobs::run_batch(options, reporter.progress()), reporter);
+}
+
+// ---------------------------------------------------------------- check
+
+struct CheckArgs {
+  jobs::CheckOptions options;
+  bool json = false;
+  std::string fail_outside;  // "", "detectable" or "acceptable"
+};
+
+// The report on stdout (it is the command's data); with --fail-outside, exit 6 when the
+// lag is beyond that limit or cannot be measured, since then sync cannot be vouched for.
+CommandResult run_check(const CheckArgs& args, Reporter& reporter) {
+  const check::SyncReport report = jobs::run_check(args.options, reporter.progress());
+  const std::string text = args.json ? check::sync_report_json(report) + "\n" : check::sync_report_text(report);
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  if (std::fflush(stdout) != 0) throw OutputError(file_message("stdout", "cannot write the report"));
+  if (args.fail_outside.empty()) return {};
+  if (!report.lag_ms) return {"", kOutOfSync, "the lag is undefined (" + report.no_lag_reason + ")"};
+  const check::SyncBand band = check::band_of(*report.lag_ms);
+  const bool outside = args.fail_outside == "detectable" ? band != check::SyncBand::undetectable
+                                                         : band == check::SyncBand::unacceptable;
+  if (!outside) return {};
+  char why[160];
+  std::snprintf(why, sizeof why, "lag %+.1f ms is %s by ITU-R BT.1359 (--fail-outside %s)", *report.lag_ms,
+                check::to_string(band).c_str(), args.fail_outside.c_str());
+  return {"", kOutOfSync, why};
 }
 
 }  // namespace
@@ -284,6 +313,20 @@ std::vector<Command> register_commands(CLI::App& app) {
         ->type_name("LABEL=SPEC");
     commands.push_back({cmd, [args](const GlobalArgs& g, Reporter& r) { return run_batch(*args, g, r); },
                         [args] { return args->inputs.empty() ? std::string() : args->inputs.front(); }});
+  }
+  {
+    auto args = std::make_shared<CheckArgs>();
+    auto* cmd = app.add_subcommand("check", "sync report of a track against its audio: lag of the mouth behind the loudness, "
+                                            "mouth open in silence and speech, duration difference (ITU-R BT.1359 limits)");
+    cmd->add_option("audio", args->options.audio, "the speech")->required();
+    cmd->add_option("track", args->options.track, "the AU track (OpenFace CSV) to check")->required();
+    cmd->add_flag("--json", args->json, "print one JSON object instead of text");
+    cmd->add_option("--fail-outside", args->fail_outside,
+                    "exit 6 when the lag is beyond BT.1359's detectability (+45/-125 ms) or acceptability (+90/-185 ms) "
+                    "limit, or undefined")
+        ->check(CLI::IsMember({"detectable", "acceptable"}));
+    commands.push_back({cmd, [args](const GlobalArgs&, Reporter& r) { return run_check(*args, r); },
+                        [args] { return args->options.audio.string(); }});
   }
   {
     auto args = std::make_shared<jobs::RigSheetOptions>();

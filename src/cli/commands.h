@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -16,7 +17,15 @@
 namespace voiceface::cli {
 
 // Documented in docs/cli.md; tests check each.
-enum ExitCode { kDone = 0, kInternal = 1, kUsage = 2, kBadInput = 3, kCannotWrite = 4, kSomeInputsFailed = 5 };
+enum ExitCode {
+  kDone = 0,
+  kInternal = 1,
+  kUsage = 2,
+  kBadInput = 3,
+  kCannotWrite = 4,
+  kSomeInputsFailed = 5,
+  kOutOfSync = 6,  // check --fail-outside: the lag is beyond the limit asked for, or undefined
+};
 
 // What the user sees about a command's life: progress, the result line, the error line.
 class Reporter {
@@ -36,10 +45,14 @@ private:
 };
 
 // What a command did: the main output it wrote (for the "done" line) and its exit code
-// (0, or kSomeInputsFailed for a batch).
+// (0, or kSomeInputsFailed for a batch, kOutOfSync for a check), with the line that says
+// why when it is not 0.
 struct CommandResult {
+  CommandResult(std::string written = {}, int code = kDone, std::string why = {})
+      : output(std::move(written)), exit_code(code), failure(std::move(why)) {}
   std::string output;
-  int exit_code = kDone;
+  int exit_code;
+  std::string failure;
 };
 
 struct Command {

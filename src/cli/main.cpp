@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
       reporter.started(name, command.describe_input());
       const CommandResult result = command.run(global, reporter);
       if (result.exit_code != kDone) {
-        reporter.failed(result.exit_code, "some inputs failed (see the lines above, or the report)");
+        reporter.failed(result.exit_code, result.failure);
         return result.exit_code;
       }
       reporter.done(result.output, std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());

@@ -7,12 +7,14 @@
 #include <ostream>
 
 #include "audio/decode.h"
+#include "audio/resample.h"
 #include "common/error.h"
 #include "jobs/run_record.h"
 #include "pipeline/image_io.h"
 #include "pipeline/track_source.h"
 #include "render/contact_sheet.h"
 #include "track/openface_csv.h"
+#include "track/retime.h"
 
 namespace voiceface::jobs {
 namespace fs = std::filesystem;
@@ -184,6 +186,17 @@ std::string run_make(const MakeOptions& options, ProgressSink& progress) {
               {"make", options.input, {}, options.model, options.look, resolved(options.outputs, outputs), options.save_track, {}},
               outputs.overwrite);
   return main_output(outputs);
+}
+
+check::SyncReport run_check(const CheckOptions& options, ProgressSink& progress) {
+  // The track first: it is the quick one to read, and its mouth AUs are checked at once.
+  const AuTrack track = bridge_gaps(read_openface_csv(options.track));
+  progress.begin("check", 1);
+  const AudioClip audio = decode_audio(options.audio);
+  check::SyncReport report = check::sync_report(to_analysis(audio), track, options.track.string());
+  progress.advance(1);
+  progress.end();
+  return report;
 }
 
 std::string run_rig_sheet(const RigSheetOptions& options) {

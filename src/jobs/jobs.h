@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "check/sync_report.h"
 #include "common/progress.h"
 #include "jobs/look.h"
 
@@ -74,6 +75,15 @@ struct MakeOptions {
   int threads = 0;
 };
 std::string run_make(const MakeOptions& options, ProgressSink& progress);
+
+// check: the sync report of a track against its audio (check/sync_report.h): the lag at
+// which the mouth best follows the loudness, the mouth open in silence and in speech, the
+// duration difference. The track is read as render reads it (gaps bridged) but kept at
+// its own rate and length, since its length is one of the things checked. Writes nothing.
+struct CheckOptions {
+  std::filesystem::path audio, track;
+};
+check::SyncReport run_check(const CheckOptions& options, ProgressSink& progress);
 
 // rig-sheet: the face at the rig's extremes, one PNG.
 struct RigSheetOptions {
