@@ -13,6 +13,7 @@
 // carry the item's name (JSON lines say which item each refers to).
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,6 +30,11 @@ struct ItemOutcome {
   double audio_seconds = 0.0;  // the input's duration (0 where it could not be read)
   double wall_seconds = 0.0;   // time spent on it
   std::string error;           // the message, for failed items
+  // The sync report's figures (check/sync_report.h: lag_ms, peak_r, open_in_silence,
+  // open_in_speech, duration_diff_ms; empty = undefined) of the track the item rendered;
+  // no figures where it rendered no one track (failed, skipped, a comparison, a track
+  // without AU25 and AU26).
+  std::vector<std::pair<std::string, std::optional<double>>> sync;
 };
 
 using Metrics = std::vector<std::pair<std::string, double>>;

@@ -19,6 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include "audio/decode.h"
+#include "audio/resample.h"
+#include "check/sync_report.h"
 #include "common/csv.h"
 #include "common/error.h"
 #include "common/interrupt.h"
@@ -282,26 +284,43 @@ public:
     const bool fresh = !fs::exists(path, ec) || fs::file_size(path, ec) == 0;
     file_.reset(std::fopen(path.c_str(), "ab"));
     if (!file_) throw OutputError(file_message(path.string(), "cannot open the report for writing"));
-    if (fresh && !jsonl_) write_line("input,output,status,audio_seconds,wall_seconds,error\n");
+    if (fresh && !jsonl_) {
+      std::string header = "input,output,status,audio_seconds,wall_seconds,error";
+      for (const auto& figure : check::sync_figures({})) header += "," + figure.first;
+      write_line(header + "\n");
+    }
   }
 
   void add(const ItemOutcome& outcome) {
     if (!file_) return;
     char numbers[64];
     std::string line;
+    // Every row has the sync columns; an item without figures leaves them null (empty).
+    std::map<std::string, std::optional<double>> sync;
+    for (const auto& figure : outcome.sync) sync[figure.first] = figure.second;
+    const auto figures = check::sync_figures({});
     if (jsonl_) {
-      line = nlohmann::json{{"input", outcome.input},
-                            {"output", outcome.output},
-                            {"status", to_string(outcome.status)},
-                            {"audio_seconds", outcome.audio_seconds},
-                            {"wall_seconds", outcome.wall_seconds},
-                            {"error", outcome.error}}
-                 .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
-             "\n";
+      nlohmann::json row{{"input", outcome.input},
+                         {"output", outcome.output},
+                         {"status", to_string(outcome.status)},
+                         {"audio_seconds", outcome.audio_seconds},
+                         {"wall_seconds", outcome.wall_seconds},
+                         {"error", outcome.error}};
+      for (const auto& figure : figures) {
+        const std::optional<double>& value = sync[figure.first];
+        row[figure.first] = value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+      }
+      line = row.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     } else {
       std::snprintf(numbers, sizeof numbers, "%.3f,%.3f", outcome.audio_seconds, outcome.wall_seconds);
       line = csv_field(outcome.input) + "," + csv_field(outcome.output) + "," + to_string(outcome.status) + "," +
-             numbers + "," + csv_field(outcome.error) + "\n";
+             numbers + "," + csv_field(outcome.error);
+      for (const auto& figure : figures) {
+        const std::optional<double>& value = sync[figure.first];
+        std::snprintf(numbers, sizeof numbers, "%.10g", value.value_or(0.0));  // figures come rounded
+        line += "," + (value ? std::string(numbers) : std::string());
+      }
+      line += "\n";
     }
     write_line(line);
   }
@@ -480,6 +499,10 @@ private:
           expression_);
       if (!track_file.empty()) write_openface_csv(track, track_file, outputs.overwrite);
       render_face_video(audio, track, size_, look, outputs, progress);
+      // The sync report of what the video shows. A model without AU25 and AU26 draws a
+      // closed mouth; that is no reason to fail the item, so its columns stay empty.
+      if (track.has("AU25") || track.has("AU26"))
+        outcome.sync = check::sync_figures(check::sync_report(to_analysis(audio), track, item.audio.string()));
       write_exports(track, expression_, extra.exports, {audio.source, audio.duration_seconds()}, outputs.overwrite);
       if (!extra.record.empty()) write_run_record(record_of(item, spec, track_file, extra), extra.record, outputs.overwrite);
       return;
