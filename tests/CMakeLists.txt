@@ -27,7 +27,7 @@ function(voiceface_test name)
                        PROPERTIES TIMEOUT 600 LABELS ${name} ${ARG_PROPERTIES})
 endfunction()
 
-foreach(area common audio track exports render mux features model train pipeline jobs cli review slurm fuzz hostile)
+foreach(area common audio track exports render mux features check model train pipeline jobs cli review slurm fuzz hostile)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "audio/resample.h"
 #include "common/error.h"
 #include "features/loudness.h"
 
@@ -64,8 +65,9 @@ private:
   double sx_ = 0, sy_ = 0, sxx_ = 0, syy_ = 0, sxy_ = 0;
 };
 
-// The mouth opening at any time within the track's frames, linearly interpolated between
-// the two frames around it (frame n at rate.time_of(n)); NaN outside the first..last frame.
+// The mouth opening at any time, linearly interpolated between the two frames around it
+// (frame n at rate.time_of(n)), and held at the first and last frame beyond them, as the
+// renderer holds a track that ends before its audio.
 class MouthCurve {
 public:
   MouthCurve(const AuTrack& track, const std::vector<std::size_t>& columns) : rate_(track.rate()) {
@@ -74,9 +76,8 @@ public:
   }
   double last_time() const { return values_.empty() ? -1.0 : rate_.time_of(static_cast<std::int64_t>(values_.size()) - 1); }
   double at(double seconds) const {
-    if (values_.empty() || seconds < 0.0 || seconds > last_time() + 1e-9) return kNaN;
-    const double position = seconds * rate_.fps();
-    const auto before = std::min(static_cast<std::size_t>(position), values_.size() - 1);
+    const double position = std::clamp(seconds * rate_.fps(), 0.0, static_cast<double>(values_.size() - 1));
+    const auto before = static_cast<std::size_t>(position);
     const std::size_t after = std::min(before + 1, values_.size() - 1);
     const double fraction = position - static_cast<double>(before);
     return values_[before] + (values_[after] - values_[before]) * fraction;
@@ -90,24 +91,28 @@ private:
   std::vector<double> values_;
 };
 
-// r between the envelope (point k at k * step seconds) and the mouth at k * step + lag.
-Pearson correlate(const std::vector<float>& envelope, const MouthCurve& mouth, double step, double lag) {
+// Pearson's r of the envelope (point k at k * step seconds) and the mouth at k * step + lag,
+// over every point of the envelope.
+double correlate(const std::vector<double>& envelope, const MouthCurve& mouth, double step, double lag) {
   Pearson p;
-  for (std::size_t k = 0; k < envelope.size(); ++k) {
-    const double m = mouth.at(static_cast<double>(k) * step + lag);
-    if (!std::isnan(m)) p.add(envelope[k], m);
-  }
-  return p;
+  for (std::size_t k = 0; k < envelope.size(); ++k) p.add(envelope[k], mouth.at(static_cast<double>(k) * step + lag));
+  return p.r();
+}
+
+double percentile(std::vector<double> values, double p) {
+  std::sort(values.begin(), values.end());
+  return values[static_cast<std::size_t>(p * static_cast<double>(values.size() - 1))];
 }
 
 void find_lag(const AnalysisSignal& audio, const MouthCurve& mouth, const SyncSettings& s, SyncReport& report) {
   const double step = s.grid_ms / 1000.0;
   const FrameRate grid{static_cast<int>(std::lround(1000.0 / s.grid_ms)), 1};
   const auto points = static_cast<std::int64_t>(std::ceil(audio.duration_seconds() / step));
-  const std::vector<float> envelope =
+  const std::vector<float> rms =
       features::loudness_envelope(audio.samples, features::FeatureConfig{}, grid, points,
                                   std::llround(s.window_ms / 1000.0 * AnalysisSignal::kSampleRate));
-  if (std::all_of(envelope.begin(), envelope.end(), [](float v) { return v == 0.0f; })) {
+  const double level = rms.empty() ? 0.0 : percentile(std::vector<double>(rms.begin(), rms.end()), s.level_percentile);
+  if (level <= 0.0) {
     report.no_lag_reason = "the audio is silent: there is no loudness for the mouth to follow";
     return;
   }
@@ -115,25 +120,34 @@ void find_lag(const AnalysisSignal& audio, const MouthCurve& mouth, const SyncSe
     report.no_lag_reason = "the mouth opening never changes: there is no movement to time";
     return;
   }
+  // The RMS itself, as loudness-driven lip sync moves a mouth: louder, wider.
+  const std::vector<double> envelope(rms.begin(), rms.end());
+
+  // Every lag is scored on the whole envelope against the mouth moved by the lag, its ends
+  // held (what a viewer would see of a track moved so): the same points for every lag, so
+  // that no lag gains by leaving awkward parts out, and a track moved by D scores at L + D
+  // what it scored at L but for the held ends. Lags that would leave less than
+  // min_overlap_ms of the track's own frames over the audio are not scored.
   const auto max_steps = static_cast<int>(std::lround(s.max_lag_ms / s.grid_ms));
-  const auto min_pairs = static_cast<std::int64_t>(std::ceil(s.min_overlap_ms / s.grid_ms));
+  const double overlap_needed = s.min_overlap_ms / 1000.0;
+  const auto overlap = [&](double lag) {
+    return std::min(audio.duration_seconds(), mouth.last_time() - lag) - std::max(0.0, -lag);
+  };
   std::vector<double> r(static_cast<std::size_t>(2 * max_steps + 1), kNaN);
   const auto r_at = [&](int lag) { return r[static_cast<std::size_t>(lag + max_steps)]; };
-  int best = 0;
+  int lowest = max_steps + 1, highest = -max_steps - 1, best = 0;
   bool any = false;
-  int lowest_scored = max_steps, highest_scored = -max_steps;
   for (int lag = -max_steps; lag <= max_steps; ++lag) {
-    const Pearson p = correlate(envelope, mouth, step, lag * step);
-    if (p.count() < min_pairs) continue;
-    lowest_scored = std::min(lowest_scored, lag);
-    highest_scored = std::max(highest_scored, lag);
-    const double value = p.r();
+    if (overlap(lag * step) < overlap_needed) continue;
+    lowest = std::min(lowest, lag);
+    highest = std::max(highest, lag);
+    const double value = correlate(envelope, mouth, step, lag * step);
     r[static_cast<std::size_t>(lag + max_steps)] = value;
     if (std::isnan(value)) continue;
     if (!any || value > r_at(best)) best = lag;
     any = true;
   }
-  if (lowest_scored > highest_scored) {
+  if (lowest > highest) {
     char why[160];
     std::snprintf(why, sizeof why, "the track and the audio overlap by less than %.0f ms: too short to time", s.min_overlap_ms);
     report.no_lag_reason = why;
@@ -145,36 +159,35 @@ void find_lag(const AnalysisSignal& audio, const MouthCurve& mouth, const SyncSe
   }
   // The parabola through the peak and its neighbours puts the maximum between grid points.
   double offset = 0.0;
-  if (best > lowest_scored && best < highest_scored && !std::isnan(r_at(best - 1)) && !std::isnan(r_at(best + 1))) {
+  if (best > lowest && best < highest && !std::isnan(r_at(best - 1)) && !std::isnan(r_at(best + 1))) {
     const double before = r_at(best - 1), peak = r_at(best), after = r_at(best + 1);
     const double curvature = before - 2.0 * peak + after;
     if (curvature < 0.0) offset = std::clamp(0.5 * (before - after) / curvature, -0.5, 0.5);
   } else {
-    report.lag_at_search_limit = best == lowest_scored || best == highest_scored;
-  }
-  const auto distinct = static_cast<int>(std::lround(s.distinct_peak_ms / s.grid_ms));
-  for (int lag = lowest_scored; lag <= highest_scored; ++lag) {
-    const double value = r_at(lag);
-    if (std::isnan(value) || std::abs(lag - best) < distinct) continue;
-    // Interior maxima only: the end of the range rising is no peak of its own.
-    if (lag == lowest_scored || lag == highest_scored || std::isnan(r_at(lag - 1)) || std::isnan(r_at(lag + 1))) continue;
-    if (value >= r_at(lag - 1) && value >= r_at(lag + 1) && (!report.second_r || value > *report.second_r)) {
-      report.second_r = value;
-      report.second_lag_ms = lag * s.grid_ms;
-    }
+    report.lag_at_search_limit = best == lowest || best == highest;
   }
   const double lag_seconds = (best + offset) * step;
   report.lag_ms = lag_seconds * 1000.0;
   // r at the refined lag itself, not the parabola's guess at it.
-  const double refined = correlate(envelope, mouth, step, lag_seconds).r();
+  const double refined = correlate(envelope, mouth, step, lag_seconds);
   report.peak_r = std::isnan(refined) ? r_at(best) : refined;
+  // The best other interior local maximum, distinct_peak_ms or more away.
+  const auto distinct = static_cast<int>(std::lround(s.distinct_peak_ms / s.grid_ms));
+  for (int lag = lowest + 1; lag < highest; ++lag) {
+    const double value = r_at(lag);
+    if (std::abs(lag - best) < distinct || std::isnan(value) || !(value >= r_at(lag - 1) && value >= r_at(lag + 1))) continue;
+    if (!report.second_r || value > *report.second_r) {
+      report.second_r = value;
+      report.second_lag_ms = lag * s.grid_ms;
+    }
+  }
   report.ambiguous = report.second_r && *report.second_r >= *report.peak_r - s.ambiguous_r_margin;
 }
 
-void classify_frames(const AnalysisSignal& audio, const AuTrack& track, const std::vector<std::size_t>& columns,
-                     const SyncSettings& s, SyncReport& report) {
+void classify_frames(const AnalysisSignal& audio, double audio_seconds, const AuTrack& track,
+                     const std::vector<std::size_t>& columns, const SyncSettings& s, SyncReport& report) {
   std::int64_t frames = 0;  // those that start within the audio
-  while (frames < track.frames() && track.rate().time_of(frames) < audio.duration_seconds()) ++frames;
+  while (frames < track.frames() && track.rate().time_of(frames) < audio_seconds) ++frames;
   report.frames = frames;
   if (frames == 0) return;
   const std::vector<float> loudness = features::loudness_envelope(audio.samples, features::FeatureConfig{}, track.rate(), frames);
@@ -224,15 +237,16 @@ nlohmann::json json_number(std::optional<double> value, double scale) {
 
 }  // namespace
 
-SyncReport sync_report(const AnalysisSignal& audio, const AuTrack& track, const std::string& track_name,
+SyncReport sync_report(const AudioClip& audio, const AuTrack& track, const std::string& track_name,
                        const SyncSettings& settings) {
   SyncReport report;
   const std::vector<std::size_t> columns = mouth_columns(track, track_name, report.mouth_aus);
   report.track_seconds = track.duration_seconds();
-  report.audio_seconds = audio.duration_seconds();
+  report.audio_seconds = audio.duration_seconds();  // of the file's own samples, not the 16 kHz signal's
   report.duration_diff_ms = (report.track_seconds - report.audio_seconds) * 1000.0;
-  find_lag(audio, MouthCurve(track, columns), settings, report);
-  classify_frames(audio, track, columns, settings, report);
+  const AnalysisSignal analysis = to_analysis(audio);
+  find_lag(analysis, MouthCurve(track, columns), settings, report);
+  classify_frames(analysis, report.audio_seconds, track, columns, settings, report);
   return report;
 }
 

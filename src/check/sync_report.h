@@ -5,7 +5,8 @@
 //  - lag_ms: at what lag does the mouth opening (AU25 + AU26) best follow the audio's
 //    loudness envelope? Positive = the mouth moves LATER than the sound (audio early),
 //    negative = the mouth moves before the sound (audio late). Found by normalized
-//    cross-correlation on a 10 ms grid, to well below one video frame (see below).
+//    cross-correlation (Pearson's r) of the loudness with the mouth opening on a 10 ms
+//    grid, to well below one video frame (SyncSettings says how); peak_r is r there.
 //  - open_in_silence: the share of silent frames in which the mouth is open.
 //  - open_in_speech: the share of speech frames in which the mouth is open.
 //  - duration_diff_ms: the track's duration minus the audio's.
@@ -39,11 +40,15 @@ struct SyncSettings {
   // The envelope's RMS window: one 30 fps video frame (33.3 ms), what a frame's mouth is
   // drawn from; shorter windows follow single pitch periods.
   double window_ms = 1000.0 / 30.0;
-  // Lags searched: -500..+500 ms, far beyond BT.1359's acceptability (+90 / -185 ms), so
-  // that a badly shifted track is still found and not clipped at the edge. Each lag is
-  // scored on the part where the shifted mouth and the audio overlap; a lag with less than
-  // min_overlap_ms of overlap is not scored.
-  double max_lag_ms = 500.0;
+  // Lags searched: -250..+250 ms, beyond BT.1359's acceptability (+90 / -185 ms) with room
+  // to spare, so that a lag outside it is still found or, if larger, reported at the
+  // limit (lag_at_search_limit). Not wider: over a few seconds of speech the correlation
+  // also peaks where whole blocks of speech and of mouth movement line up a syllable or
+  // two away (300-450 ms on the fixture, for OpenFace's tracks and the model's alike),
+  // and such a peak can be higher than the true one. Every lag is scored on the whole
+  // envelope against the mouth moved by it, its ends held; a lag that leaves less than
+  // min_overlap_ms of the track's own frames over the audio is not scored.
+  double max_lag_ms = 250.0;
   double min_overlap_ms = 1000.0;
   // Speech is nearly periodic in its syllables (4-6 a second), so the correlation has side
   // peaks a syllable (150-250 ms) either side of the true one, and a track whose mouth
@@ -90,9 +95,10 @@ struct SyncReport {
   double duration_diff_ms = 0.0;  // track minus audio
 };
 
-// The report for `track` (gaps bridged already, at any frame rate) against the analysis
-// signal of its audio. `track_name` names the track in an InputError (neither AU25 nor AU26).
-SyncReport sync_report(const AnalysisSignal& audio, const AuTrack& track, const std::string& track_name,
+// The report for `track` (gaps bridged already, at any frame rate) against its audio,
+// analysed at 16 kHz mono (to_analysis). `track_name` names the track in an InputError
+// (neither AU25 nor AU26).
+SyncReport sync_report(const AudioClip& audio, const AuTrack& track, const std::string& track_name,
                        const SyncSettings& settings = {});
 
 // ITU-R BT.1359's thresholds, in this report's sign (positive = mouth late = audio early).

@@ -19,7 +19,6 @@
 #include <nlohmann/json.hpp>
 
 #include "audio/decode.h"
-#include "audio/resample.h"
 #include "check/sync_report.h"
 #include "common/csv.h"
 #include "common/error.h"
@@ -502,7 +501,7 @@ private:
       // The sync report of what the video shows. A model without AU25 and AU26 draws a
       // closed mouth; that is no reason to fail the item, so its columns stay empty.
       if (track.has("AU25") || track.has("AU26"))
-        outcome.sync = check::sync_figures(check::sync_report(to_analysis(audio), track, item.audio.string()));
+        outcome.sync = check::sync_figures(check::sync_report(audio, track, item.audio.string()));
       write_exports(track, expression_, extra.exports, {audio.source, audio.duration_seconds()}, outputs.overwrite);
       if (!extra.record.empty()) write_run_record(record_of(item, spec, track_file, extra), extra.record, outputs.overwrite);
       return;

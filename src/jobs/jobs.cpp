@@ -7,7 +7,6 @@
 #include <ostream>
 
 #include "audio/decode.h"
-#include "audio/resample.h"
 #include "common/error.h"
 #include "jobs/run_record.h"
 #include "pipeline/image_io.h"
@@ -193,7 +192,7 @@ check::SyncReport run_check(const CheckOptions& options, ProgressSink& progress)
   const AuTrack track = bridge_gaps(read_openface_csv(options.track));
   progress.begin("check", 1);
   const AudioClip audio = decode_audio(options.audio);
-  check::SyncReport report = check::sync_report(to_analysis(audio), track, options.track.string());
+  check::SyncReport report = check::sync_report(audio, track, options.track.string());
   progress.advance(1);
   progress.end();
   return report;
