@@ -284,9 +284,11 @@ public:
     file_.reset(std::fopen(path.c_str(), "ab"));
     if (!file_) throw OutputError(file_message(path.string(), "cannot open the report for writing"));
     if (fresh && !jsonl_) {
-      std::string header = "input,output,status,audio_seconds,wall_seconds,error";
+      // The error stays the last column: it is the one that may hold commas, and tools
+      // that split rows naively (tests/slurm) take the rest of the line for it.
+      std::string header = "input,output,status,audio_seconds,wall_seconds";
       for (const auto& figure : check::sync_figures({})) header += "," + figure.first;
-      write_line(header + "\n");
+      write_line(header + ",error\n");
     }
   }
 
@@ -312,14 +314,13 @@ public:
       line = row.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     } else {
       std::snprintf(numbers, sizeof numbers, "%.3f,%.3f", outcome.audio_seconds, outcome.wall_seconds);
-      line = csv_field(outcome.input) + "," + csv_field(outcome.output) + "," + to_string(outcome.status) + "," +
-             numbers + "," + csv_field(outcome.error);
+      line = csv_field(outcome.input) + "," + csv_field(outcome.output) + "," + to_string(outcome.status) + "," + numbers;
       for (const auto& figure : figures) {
         const std::optional<double>& value = sync[figure.first];
         std::snprintf(numbers, sizeof numbers, "%.10g", value.value_or(0.0));  // figures come rounded
         line += "," + (value ? std::string(numbers) : std::string());
       }
-      line += "\n";
+      line += "," + csv_field(outcome.error) + "\n";
     }
     write_line(line);
   }
@@ -429,6 +430,7 @@ public:
     outcome.output = item.output.string();
     const auto finish = [&](ItemStatus status, std::string error = {}) {
       outcome.status = status;
+      if (status != ItemStatus::done) outcome.sync.clear();  // an item that failed after its report vouches for nothing
       outcome.error = std::move(error);
       outcome.wall_seconds = std::chrono::duration<double>(Clock::now() - started).count();
       return outcome;

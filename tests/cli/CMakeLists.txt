@@ -16,6 +16,7 @@ voiceface_test(cli_tests
   make_predict_command_test.cpp
   corpus_test.cpp
   batch_command_test.cpp
+  check_command_test.cpp
   interop_test.cpp
   LIBS voiceface_mp4_probe voiceface::render opencv_imgcodecs PkgConfig::SNDFILE nlohmann_json::nlohmann_json)
 # The tests run build/voiceface, so building them builds it.

@@ -90,7 +90,8 @@ std::map<std::string, std::vector<std::string>> report_rows(const fs::path& repo
   std::ifstream in(report);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "input,output,status,audio_seconds,wall_seconds,error");
+  EXPECT_EQ(line, "input,output,status,audio_seconds,wall_seconds,lag_ms,peak_r,open_in_silence,open_in_speech,"
+                  "duration_diff_ms,error");
   std::map<std::string, std::vector<std::string>> rows;
   while (std::getline(in, line)) {
     std::vector<std::string> fields;
@@ -102,7 +103,7 @@ std::map<std::string, std::vector<std::string>> report_rows(const fs::path& repo
       else field += c;
     }
     fields.push_back(field);
-    EXPECT_EQ(fields.size(), 6u) << line;
+    EXPECT_EQ(fields.size(), 11u) << line;
     rows[fields.at(0)] = fields;
   }
   return rows;
@@ -151,11 +152,17 @@ TEST_F(Batch, DoesEveryGoodInputReportsTheBadOnesAndExitsFive) {
     if (tree_->good.count(name)) {
       EXPECT_EQ(row[2], "done") << input;
       EXPECT_GT(std::stod(row[3]), 0.5) << input;  // audio seconds
-      EXPECT_TRUE(row[5].empty()) << input;
+      EXPECT_TRUE(row[10].empty()) << input;
+      // The sync report of the predicted track: a lag and shares, and a track that covers
+      // the audio to within one 30 fps frame.
+      for (std::size_t column = 5; column < 10; ++column) EXPECT_FALSE(row[column].empty()) << input << " column " << column;
+      EXPECT_GE(std::stod(row[9]), 0.0) << input;
+      EXPECT_LT(std::stod(row[9]), 1000.0 / 30) << input;
     } else {
       EXPECT_TRUE(tree_->bad.count(name)) << name;
       EXPECT_EQ(row[2], "failed") << input;
-      EXPECT_NE(row[5].find(input + ": "), std::string::npos) << row[5];
+      EXPECT_NE(row[10].find(input + ": "), std::string::npos) << row[10];
+      for (std::size_t column = 5; column < 10; ++column) EXPECT_TRUE(row[column].empty()) << input << " column " << column;
     }
   }
   EXPECT_NE(run.err.find("8 done, 0 skipped, 3 failed"), std::string::npos) << run.err;
@@ -261,8 +268,9 @@ TEST_F(Batch, ManifestRowsWithOutputsTracksAndStylesStayInsideTheOutputDirectory
              + "\"" + take.audio.string() + "\",truth.mp4,,," + take.labels.string() + "\n");
   fs::copy_file(tree_->in / "de/tag.wav", dir / "in-copy.wav");
   const fs::path out = dir / "out";
+  const fs::path report = dir / "report.csv";
   const std::vector<std::string> args{"batch", (dir / "list/manifest.csv").string(), "--out-dir", out.string(),
-                                      "--size", "128x128", "--track-out"};
+                                      "--size", "128x128", "--track-out", "--report", report.string()};
   const RunResult run = run_voiceface(args);
   EXPECT_EQ(run.exit_code, 0) << show(args, run);
   // An audio outside the manifest's directory gives OUT/NAME.mp4; `output` names it.
@@ -270,6 +278,22 @@ TEST_F(Batch, ManifestRowsWithOutputsTracksAndStylesStayInsideTheOutputDirectory
                                                      "truth.mp4", "truth.csv"}));
   // The row with a track renders that track, not a prediction: the CSV written is OpenFace's.
   EXPECT_NE(read_bytes(out / "truth.csv").find("AU45_r"), std::string::npos);
+  // Its report row carries the sync report of the track the video shows (retimed to 30 fps
+  // and to the audio's length), the same as `check` gives for the track written beside it.
+  const auto rows = report_rows(report);
+  ASSERT_EQ(rows.count(take.audio.string()), 1u);
+  const std::vector<std::string>& row = rows.at(take.audio.string());
+  const std::vector<std::string> check{"check", take.audio.string(), (out / "truth.csv").string(), "--json"};
+  const RunResult checked = run_voiceface(check);
+  ASSERT_EQ(checked.exit_code, 0) << show(check, checked);
+  const nlohmann::json j = nlohmann::json::parse(checked.out);
+  const char* names[] = {"lag_ms", "peak_r", "open_in_silence", "open_in_speech", "duration_diff_ms"};
+  // The CSV keeps two decimals of each intensity: the figures agree to what that can move.
+  const double tolerance[] = {1.0, 0.01, 0.02, 0.02, 0.05};
+  for (std::size_t i = 0; i < 5; ++i) {
+    ASSERT_FALSE(row[5 + i].empty()) << names[i];
+    EXPECT_NEAR(std::stod(row[5 + i]), j[names[i]].get<double>(), tolerance[i]) << names[i];
+  }
 
   // An output that climbs out of OUT is refused before any work.
   write_text(dir / "list/escape.csv", "audio,output\n" + (tree_->in / "en/us.wav").string() + ",../../evil.mp4\n");
@@ -307,6 +331,9 @@ TEST_F(Batch, CompareMakesEveryRowASideBySideOfTruthAndModelWithAJsonlReport) {
     const nlohmann::json row = nlohmann::json::parse(line);
     for (const char* key : {"input", "output", "status", "audio_seconds", "wall_seconds", "error"})
       EXPECT_TRUE(row.contains(key)) << line;
+    // A side-by-side shows several tracks, no one track to report the sync of.
+    for (const char* key : {"lag_ms", "peak_r", "open_in_silence", "open_in_speech", "duration_diff_ms"})
+      EXPECT_TRUE(row.contains(key) && row[key].is_null()) << line;
     ++statuses[row["status"].get<std::string>()];
     if (row["status"] == "failed") {
       EXPECT_NE(row["error"].get<std::string>().find("'track' column"), std::string::npos) << line;

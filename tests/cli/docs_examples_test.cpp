@@ -1,4 +1,4 @@
-// docs/cli.md cannot rot: every `build/voiceface render|compare|rig-sheet|batch ...` command in
+// docs/cli.md cannot rot: every `build/voiceface render|compare|rig-sheet|batch|check ...` command in
 // its ```sh blocks is run as written (inputs relative to the repository root, outputs
 // moved into a scratch directory) and must succeed and write exactly what it names (the
 // exports of `--export FORMAT:FILE` among them, and the run record an expression knob
@@ -65,7 +65,7 @@ TEST(DocsExamples, EveryCliExampleRunsAsWritten) {
   const auto commands = documented_commands(source_dir() / "docs" / "cli.md");
   const std::set<std::string> output_options{"-o", "--output", "--png-dir", "--contact-sheet", "--csv",
                                              "--json", "--log", "--save-track", "--out-dir", "--report"};
-  const std::set<std::string> runnable{"render", "compare", "rig-sheet", "batch"};
+  const std::set<std::string> runnable{"render", "compare", "rig-sheet", "batch", "check"};
   const std::set<std::string> knobs{"--mouth-only", "--smile-bias", "--smoothing", "--no-blinks", "--blink-rate"};
   int ran = 0;
   for (const auto& words : commands) {
