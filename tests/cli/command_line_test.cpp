@@ -23,7 +23,8 @@ TEST(CommandLine, HelpOfEveryCommandListsItsOptions) {
   };
   const std::map<std::string, std::vector<std::string>> commands{
       {"", {"--version", "--progress", "--quiet", "--threads", "render", "compare", "predict", "make", "rig-sheet",
-            "train", "evaluate", "review"}},
+            "check", "train", "evaluate", "review"}},
+      {"check", {"audio", "track", "--json", "--fail-outside"}},
       {"render", join({"--track", "--audio", "--export"}, look, outputs)},
       {"compare", join({"--audio", "--track", "--model"}, look, outputs)},
       {"make", join({"inputs", "--out-dir", "--model", "--save-track", "--export"}, look, outputs)},
