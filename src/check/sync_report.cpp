@@ -50,7 +50,6 @@ public:
     syy_ += y * y;
     sxy_ += x * y;
   }
-  std::int64_t count() const { return n_; }
   double r() const {
     if (n_ < 2) return kNaN;
     const double n = static_cast<double>(n_);
