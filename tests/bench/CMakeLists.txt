@@ -25,3 +25,13 @@ target_compile_definitions(predict_bench PRIVATE VOICEFACE_BENCH_DATA="${PROJECT
 voiceface_benchmark(pipeline_bench pipeline_bench.cpp
   LIBS voiceface::render voiceface::mux voiceface::audio voiceface::track)
 target_compile_definitions(pipeline_bench PRIVATE VOICEFACE_BENCH_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+
+# make against its encode-only ceiling on 60 s of speech, with render, encode and predict
+# alone, all measured in one run (ratios, medians of 3 repetitions): docs/performance.md.
+add_executable(make_bench make_bench.cpp)
+target_link_libraries(make_bench PRIVATE voiceface::jobs voiceface::mux voiceface::audio voiceface::render
+  PkgConfig::SNDFILE)
+target_compile_definitions(make_bench PRIVATE VOICEFACE_BENCH_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+  VOICEFACE_CLI="$<TARGET_FILE:voiceface>")
+add_dependencies(make_bench voiceface)
+voiceface_warnings(make_bench)
