@@ -42,6 +42,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET
   libavformat libavcodec libavutil libswresample libswscale)
+find_package(Threads REQUIRED)  # the pipeline draws frames on a thread of its own
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 # pkg-config rather than OpenImageIOConfig.cmake: Debian's config insists on the
 # command-line tools (openimageio-tools) being installed, which we do not need.

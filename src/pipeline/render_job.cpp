@@ -1,9 +1,12 @@
 #include "pipeline/render_job.h"
 
+#include <condition_variable>
 #include <cstdio>
 #include <exception>
+#include <mutex>
 #include <random>
 #include <system_error>
+#include <thread>
 
 #include "common/error.h"
 #include "mux/mp4_writer.h"
@@ -80,6 +83,93 @@ private:
   bool committed_ = false;
 };
 
+// Frames drawn on a thread of their own, up to kDepth ahead of the caller, who encodes
+// and writes them: drawing and encoding overlap instead of taking turns. Frames come out
+// in order, each valid until release(). An exception from `draw` (or the frame check) is
+// carried across and rethrown unchanged by next() for the frame it failed on, so its type
+// still decides the exit code; when the caller stops early (an encoder failure, an
+// interrupt at a progress event) the destructor stops the drawing thread and joins it.
+class FramesAhead {
+public:
+  // Deep enough to ride out a slow frame on either side; each slot is one frame's pixels.
+  static constexpr std::int64_t kDepth = 4;
+
+  FramesAhead(const FrameFunction& draw, std::int64_t frames, int type, cv::Size size)
+      : draw_(draw), frames_(frames), type_(type), size_(size), slots_(static_cast<std::size_t>(kDepth)) {
+    for (cv::Mat& slot : slots_) slot.create(size, type);
+    thread_ = std::thread([this] { draw_all(); });
+  }
+  ~FramesAhead() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    thread_.join();
+  }
+  FramesAhead(const FramesAhead&) = delete;
+  FramesAhead& operator=(const FramesAhead&) = delete;
+
+  // Frame `n` (the one after the last released), waiting for it to be drawn.
+  const cv::Mat& next(std::int64_t n) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return drawn_ > n || failure_; });
+    if (drawn_ <= n) std::rethrow_exception(failure_);
+    return slots_[slot_of(n)];
+  }
+  // The caller is done with frame `n`: its slot may take a new frame.
+  void release(std::int64_t n) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      released_ = n + 1;
+    }
+    changed_.notify_all();
+  }
+
+private:
+  static std::size_t slot_of(std::int64_t n) { return static_cast<std::size_t>(n % kDepth); }
+
+  void draw_all() {
+    try {
+      for (std::int64_t n = 0; n < frames_; ++n) {
+        {
+          std::unique_lock<std::mutex> lock(mutex_);
+          changed_.wait(lock, [&] { return stop_ || n - released_ < kDepth; });
+          if (stop_) return;
+        }
+        // The slot is the drawing thread's alone until drawn_ passes n.
+        const cv::Mat& frame = draw_(n);
+        CV_Assert(frame.type() == type_ && frame.size() == size_);
+        frame.copyTo(slots_[slot_of(n)]);
+        {
+          const std::lock_guard<std::mutex> lock(mutex_);
+          drawn_ = n + 1;
+        }
+        changed_.notify_all();
+      }
+    } catch (...) {
+      {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        failure_ = std::current_exception();
+      }
+      changed_.notify_all();
+    }
+  }
+
+  const FrameFunction& draw_;
+  const std::int64_t frames_;
+  const int type_;
+  const cv::Size size_;
+  std::vector<cv::Mat> slots_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::int64_t drawn_ = 0;     // frames 0 .. drawn_ - 1 are in their slots
+  std::int64_t released_ = 0;  // frames 0 .. released_ - 1 are done with
+  bool stop_ = false;
+  std::exception_ptr failure_;
+  std::thread thread_;  // last: it starts once everything above exists
+};
+
 std::string format_time(double seconds) {
   char text[32];
   std::snprintf(text, sizeof text, "%.2f s", seconds);
@@ -141,9 +231,9 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
 
   progress.begin(video ? "render+encode" : "render", static_cast<long>(frames));
   std::size_t next_sheet = 0;
+  FramesAhead drawn(draw, frames, alpha ? CV_8UC4 : CV_8UC3, size);
   for (std::int64_t n = 0; n < frames; ++n) {
-    const cv::Mat& frame = draw(n);
-    CV_Assert(frame.type() == (alpha ? CV_8UC4 : CV_8UC3) && frame.size() == size);
+    const cv::Mat& frame = drawn.next(n);
     if (video) writing_video([&] { video->write_frame(frame.data, frame.step); });
     if (png_dir) png_dir->write(n, frame);
     while (next_sheet < sheet_frames.size() && sheet_frames[next_sheet] == n) {
@@ -152,6 +242,7 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
       sheet_captions.push_back("frame " + std::to_string(n + 1) + "  " + format_time(rate.time_of(n)));
       ++next_sheet;
     }
+    drawn.release(n);
     progress.advance(static_cast<long>(n + 1));
   }
   if (video) writing_video([&] { video->finish(); });

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/error.h"
+#include "common/interrupt.h"
 #include "mux/mp4_probe.h"
 #include "pipeline/render_job.h"
 #include "support/test_support.h"
@@ -99,6 +101,53 @@ TEST_F(WriteOutputs, AFailureHalfWayLeavesNoOutputAndNoTemporary) {
   NullProgress progress;
   EXPECT_THROW(write_outputs(audio, FrameRate{30, 1}, 30, kSize, grey_frames(12), all_outputs(), progress),
                std::runtime_error);
+  EXPECT_TRUE(names_in(dir_.path()).empty()) << ::testing::PrintToString(names_in(dir_.path()));
+}
+
+// Frames are drawn on a thread of their own, a few ahead of the encoder: what goes wrong
+// on either side stops both and comes out of write_outputs as it was thrown.
+TEST_F(WriteOutputs, ADrawingErrorComesOutWithItsTypeAndMessage) {
+  const AudioClip audio = tone(1.0);
+  NullProgress progress;
+  const FrameFunction failing = [](std::int64_t n) -> const cv::Mat& {
+    throw InputError("style.json: cannot draw frame " + std::to_string(n));
+  };
+  try {
+    write_outputs(audio, FrameRate{30, 1}, 30, kSize, failing, all_outputs(), progress);
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "style.json: cannot draw frame 0");
+  }
+  EXPECT_TRUE(names_in(dir_.path()).empty());
+}
+
+// An interrupt is noticed at a progress event, on the caller's side (common/interrupt.h).
+class StopAtFrame final : public ProgressSink {
+public:
+  explicit StopAtFrame(long frame) : frame_(frame) {}
+  void begin(const std::string&, long) override {}
+  void advance(long done) override {
+    if (done == frame_) throw Interrupted(2);
+  }
+  void end() override {}
+
+private:
+  long frame_;
+};
+
+TEST_F(WriteOutputs, AStopOnTheEncodingSideStopsTheDrawingAndLeavesNothing) {
+  const AudioClip audio = tone(10.0);
+  std::atomic<std::int64_t> drawn{0};
+  const FrameFunction grey = grey_frames();
+  const FrameFunction counted = [&](std::int64_t n) -> const cv::Mat& {
+    ++drawn;
+    return grey(n);
+  };
+  StopAtFrame progress(5);
+  EXPECT_THROW(write_outputs(audio, FrameRate{30, 1}, 300, kSize, counted, all_outputs(), progress), Interrupted);
+  // The drawing ran at most a small queue ahead of frame 5, not on to frame 300.
+  EXPECT_GE(drawn.load(), 5);
+  EXPECT_LE(drawn.load(), 16);
   EXPECT_TRUE(names_in(dir_.path()).empty()) << ::testing::PrintToString(names_in(dir_.path()));
 }
 
