@@ -1,6 +1,7 @@
 #include "render/draw_face.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <functional>
 
@@ -39,9 +40,12 @@ public:
                                     static_cast<int>(std::ceil(region.y + region.height))));
     const cv::Rect clipped = bounds & cv::Rect(0, 0, canvas.cols, canvas.rows);
     image_ = canvas(clipped);
+    offset_ = clipped.tl();
     origin_ = origin - cv::Point2f(static_cast<float>(clipped.x), static_cast<float>(clipped.y));
   }
   bool empty() const { return image_.empty(); }
+  // Every canvas pixel drawing through this pen may have changed so far (conservative).
+  cv::Rect touched() const { return (touched_ & cv::Rect(0, 0, image_.cols, image_.rows)) + offset_; }
   float pixels(float face_units) const { return face_units * unit_; }
 
   cv::Point fixed(cv::Point2f p) const {
@@ -59,6 +63,7 @@ public:
     const auto& pts = fixed(shape);
     const cv::Point* data = pts.data();
     const int count = static_cast<int>(pts.size());
+    touch(pts, 0);
     cv::fillPoly(image_, &data, &count, 1, colour, cv::LINE_AA, kShift);
   }
   // A line of constant width; OpenCV's thickness is whole pixels, which is fine for
@@ -69,6 +74,7 @@ public:
     const auto& pts = fixed(shape);
     const cv::Point* data = pts.data();
     const int count = static_cast<int>(pts.size());
+    touch(pts, thickness * static_cast<int>(kFixed) / 2);
     cv::polylines(image_, &data, &count, 1, closed, colour, thickness, cv::LINE_AA, kShift);
   }
   // A filled outline: the shape in `fill`, then its edge in `edge`.
@@ -96,20 +102,39 @@ public:
   void disc(cv::Point2f centre, float radius, const cv::Scalar& colour) const {
     const int r = static_cast<int>(std::lround(pixels(radius) * kFixed));
     if (r <= 0) return;
+    touch({fixed(centre)}, r);
     cv::circle(image_, fixed(centre), r, colour, cv::FILLED, cv::LINE_AA, kShift);
   }
   void ellipse(cv::Point2f centre, cv::Size2f axes, const cv::Scalar& colour) const {
     const cv::Size a(static_cast<int>(std::lround(pixels(axes.width) * kFixed)),
                      static_cast<int>(std::lround(pixels(axes.height) * kFixed)));
     if (a.width <= 0 || a.height <= 0) return;
+    touch({fixed(centre)}, std::max(a.width, a.height));
     cv::ellipse(image_, fixed(centre), a, 0, 0, 360, colour, cv::FILLED, cv::LINE_AA, kShift);
   }
 
 private:
+  // Adds the pixels within `reach` (fixed point) of `pts` to touched_, with room for the
+  // anti-aliased fringe, which reaches about a pixel past the exact edge.
+  void touch(const std::vector<cv::Point>& pts, int reach) const {
+    constexpr int kFringe = 2;
+    int left = INT_MAX, top = INT_MAX, right = INT_MIN, bottom = INT_MIN;
+    for (const cv::Point& p : pts) {
+      left = std::min(left, p.x), right = std::max(right, p.x);
+      top = std::min(top, p.y), bottom = std::max(bottom, p.y);
+    }
+    const auto pixel_floor = [](int v) { return v >> kShift; };  // arithmetic shift: floor for negatives too
+    const cv::Rect area(cv::Point(pixel_floor(left - reach) - kFringe, pixel_floor(top - reach) - kFringe),
+                        cv::Point(pixel_floor(right + reach) + kFringe + 1, pixel_floor(bottom + reach) + kFringe + 1));
+    touched_ = touched_.empty() ? area : (touched_ | area);
+  }
+
   mutable cv::Mat image_;
+  cv::Point offset_;  // image_'s top left corner in the canvas
   cv::Point2f origin_;
   float unit_;
   mutable std::vector<cv::Point> points_;  // conversion buffer, reused
+  mutable cv::Rect touched_;               // in image_ coordinates
 };
 
 Shape ellipse_arc(cv::Point2f centre, float rx, float ry, float from, float to, int n) {
@@ -563,10 +588,10 @@ void paint_mouth(const Pen& pen, const FaceStyle& s, const FaceParams& p) {
 
 }  // namespace
 
-void FacePainter::paint_dynamic(cv::Mat& canvas, const FaceParams& p) const {
+cv::Rect FacePainter::paint_dynamic(cv::Mat& canvas, const FaceParams& p) const {
   CV_Assert(canvas.type() == CV_8UC3);
   const Pen pen(canvas, region_, origin_, unit_);
-  if (pen.empty()) return;
+  if (pen.empty()) return {};
   const FaceStyle& s = style_;
   const float ow = s.outline_width;
   const float jaw = clamp01(p.jaw_drop), lips = clamp01(p.lips_part);
@@ -612,6 +637,7 @@ void FacePainter::paint_dynamic(cv::Mat& canvas, const FaceParams& p) const {
     pen.stroke(nose, std::vector<float>(nose.size(), ow * 0.9f), mix(s.skin_shade, s.outline, 0.45));
   }
   paint_mouth(pen, s, p);
+  return pen.touched();
 }
 
 void draw_face(cv::Mat& canvas, const cv::Rect2f& region, const FaceParams& params, const FaceStyle& style) {

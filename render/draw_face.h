@@ -21,7 +21,9 @@ public:
   FacePainter(const cv::Rect2f& region, const FaceStyle& style);
 
   void paint_static(cv::Mat& canvas) const;
-  void paint_dynamic(cv::Mat& canvas, const FaceParams& params) const;
+  // Returns a rectangle holding every pixel it may have changed (within the region), so
+  // that a renderer can restore just that much of the static layer for the next frame.
+  cv::Rect paint_dynamic(cv::Mat& canvas, const FaceParams& params) const;
 
   const cv::Rect2f& region() const { return region_; }
   const FaceStyle& style() const { return style_; }

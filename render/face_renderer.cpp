@@ -50,14 +50,16 @@ FaceRenderer::FaceRenderer(cv::Size size, FaceStyle style, RigGains gains, std::
   else
     background_ = cv::Mat(size, CV_8UC3, style.background);
   painter_.paint_static(background_);
-  frame_.create(size, CV_8UC3);
+  frame_ = background_.clone();
 }
 
 const cv::Mat& FaceRenderer::render(const AuTrack& track, std::int64_t frame) { return render(params(track, frame)); }
 
 const cv::Mat& FaceRenderer::render(const FaceParams& params) {
-  background_.copyTo(frame_);
-  painter_.paint_dynamic(frame_, params);
+  // Only what the last frame drew over needs the static layer back: the rest of the
+  // frame still is that layer (the whole frame is a copy of it once, at construction).
+  if (!moved_.empty()) background_(moved_).copyTo(frame_(moved_));
+  moved_ = painter_.paint_dynamic(frame_, params);
   return frame_;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // One face filling a video frame: the rig and the drawing together, with every buffer
 // and every static layer (background colour or image, shoulders, neck, hair at the back,
-// ears) prepared once, so a frame costs one copy plus the moving parts.
+// ears) prepared once, so a frame costs the moving parts plus restoring the static layer
+// where the previous frame's moving parts were (not a copy of the whole frame).
 #include <cstdint>
 
 #include <opencv2/core.hpp>
@@ -42,6 +43,7 @@ private:
   FacePainter painter_;
   cv::Mat background_;  // background + static face layer
   cv::Mat frame_;
+  cv::Rect moved_;      // where the last frame's moving parts were drawn into frame_
 };
 
 // The same face over nothing: frames are BGRA (CV_8UC4) with straight (unassociated)

@@ -199,6 +199,31 @@ TEST_P(EachStyle, DrawsOnlyInsideItsRegion) {
   draw_face(canvas, {700, 500, 300, 300}, {}, style);
 }
 
+// A renderer restores only the part of its frame the last frame's moving parts covered:
+// every frame must still be exactly the one a fresh renderer draws, whatever came before
+// (a wide-open jaw, then a closed mouth; a blink; raised brows; a broad smile).
+TEST_P(EachStyle, EachFrameIsExactlyAFreshDrawing) {
+  const FaceParams poses[] = {
+      {},
+      {1, 1, 1, 1, 1, 1, 1, 1},
+      {0, 0, 0, 0, 0, 0, 1, 0},
+      {},
+      {0, 0, 0, 0, 0, 0, 0, 1},
+      {1, 1, 0, 0, 0, 0, 0, 0},
+      {0, 0, 0, 1, 1, 0, 0, 0},
+      {0.6f, 0.3f, 0, 0.7f, 0.8f, 0.5f, 0.4f, 0.3f},
+      {},
+  };
+  for (const cv::Size size : {kSize, cv::Size(1280, 720), cv::Size(96, 160)}) {
+    FaceRenderer reused(size, style);
+    for (std::size_t i = 0; i < std::size(poses); ++i) {
+      const cv::Mat& frame = reused.render(poses[i]);
+      const cv::Mat fresh = FaceRenderer(size, style).render(poses[i]).clone();
+      EXPECT_EQ(cv::norm(frame, fresh, cv::NORM_INF), 0) << size << ", pose " << i;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Builtin, EachStyle, ::testing::ValuesIn(builtin_style_names()));
 
 TEST(FaceRenderer, ReusesItsBufferAndCentresTheFace) {
