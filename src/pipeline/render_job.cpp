@@ -11,6 +11,7 @@
 #include "common/error.h"
 #include "mux/mp4_writer.h"
 #include "pipeline/image_io.h"
+#include "pipeline/video_settings.h"
 #include "render/contact_sheet.h"
 
 namespace voiceface {
@@ -205,15 +206,7 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
   };
   if (outputs.video) {
     video_file.emplace(*outputs.video, outputs.overwrite);
-    mux::VideoSettings settings;
-    settings.width = size.width;
-    settings.height = size.height;
-    settings.fps = rate;
-    settings.crf = outputs.crf;
-    settings.preset = outputs.preset;
-    settings.threads = outputs.threads;
-    settings.container = outputs.video_format;
-    settings.alpha = alpha;
+    const mux::VideoSettings settings = video_settings_for(outputs, size, rate, alpha);
     writing_video([&] { video.emplace(video_file->temp_path(), settings, audio); });
   }
   std::optional<PngDirectory> png_dir;

@@ -13,9 +13,11 @@
 //   predict    the built-in model's track for the clip (model loaded beforehand);
 //   render+encode  render_face_video: the render stage of make without decode and predict.
 // The ceiling and make_cli come right after make in each run, so that a run's ratios see
-// one load on the machine. It prints each run, its ratios make / ceiling and make_cli /
-// ceiling, then the median of each column over the repetitions.
+// one load on the machine. It prints each run, its ratios make / ceiling, make_cli /
+// ceiling and render+encode / ceiling (the render stage alone, predict left out), the CPU
+// seconds of make and of the ceiling, then the median of each column over the runs.
 //   build/tests/bench/make_bench [REPETITIONS=3]
+// (VOICEFACE_BENCH_CLI=path/to/voiceface times that program as make_cli instead.)
 #include <sndfile.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -32,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_data.h"
 #include "audio/decode.h"
 #include "common/progress.h"
 #include "jobs/jobs.h"
@@ -39,6 +42,7 @@
 #include "mux/mp4_writer.h"
 #include "pipeline/render_job.h"
 #include "pipeline/track_source.h"
+#include "pipeline/video_settings.h"
 #include "render/face_renderer.h"
 
 namespace {
@@ -46,10 +50,7 @@ namespace {
 using namespace voiceface;
 namespace fs = std::filesystem;
 
-fs::path ravdess_dir() {
-  const char* env = std::getenv("VOICEFACE_DATA");
-  return fs::path(env && *env ? env : VOICEFACE_BENCH_DATA) / "ravdess";
-}
+using bench::ravdess_dir;
 
 // The fixture's takes, in MANIFEST.csv order, joined until 60 s and cut there.
 AudioClip sixty_seconds_of_speech() {
@@ -120,9 +121,9 @@ struct Row {
 };
 
 void print_row(const char* label, const Row& r) {
-  std::printf("%-8s %8.2f %8.2f %8.2f %10.1f %8.2f %8.2f %10.2f %10.2f %8.2f %8.2f\n", label, r.make, r.make_cli,
-              r.ceiling, r.render_fps, r.predict, r.render_encode, r.make / r.ceiling, r.make_cli / r.ceiling,
-              r.make_cpu, r.ceiling_cpu);
+  std::printf("%-8s %8.2f %8.2f %8.2f %10.1f %8.2f %8.2f %10.2f %10.2f %9.2f %8.2f %8.2f\n", label, r.make,
+              r.make_cli, r.ceiling, r.render_fps, r.predict, r.render_encode, r.make / r.ceiling,
+              r.make_cli / r.ceiling, r.render_encode / r.ceiling, r.make_cpu, r.ceiling_cpu);
   std::fflush(stdout);
 }
 
@@ -155,16 +156,11 @@ int main(int argc, char** argv) try {
   const OutputOptions outputs = jobs::make_outputs(make_options.outputs, make_options.threads);
   const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
 
-  mux::VideoSettings settings;  // as write_outputs sets them from `outputs`
-  settings.width = size.width;
-  settings.height = size.height;
-  settings.fps = rate;
-  settings.crf = outputs.crf;
-  settings.preset = outputs.preset;
-  settings.threads = outputs.threads;
-  settings.container = outputs.video_format;
+  const mux::VideoSettings settings = video_settings_for(outputs, size, rate);  // as write_outputs has them
 
-  const std::string cli = std::string(VOICEFACE_CLI) + " --quiet make '" + wav.string() + "' -o '" + made.string() +
+  // VOICEFACE_BENCH_CLI times another build's program (a before/after comparison).
+  const char* cli_env = std::getenv("VOICEFACE_BENCH_CLI");
+  const std::string cli = std::string(cli_env && *cli_env ? cli_env : VOICEFACE_CLI) + " --quiet make '" + wav.string() + "' -o '" + made.string() +
                           "' --overwrite";
   const ModelTrackSource source(model_label({}), load_model_or_default({}), make_options.threads);
   NullProgress quiet;
@@ -172,8 +168,8 @@ int main(int argc, char** argv) try {
   std::printf("make_bench: %.1f s of speech, %lld frames %dx%d at %s fps, x264 %s crf %d + AAC, %ld cores\n",
               audio.duration_seconds(), static_cast<long long>(frames), size.width, size.height,
               make_options.look.fps.c_str(), settings.preset.c_str(), settings.crf, ::sysconf(_SC_NPROCESSORS_ONLN));
-  std::printf("%-8s %8s %8s %8s %10s %8s %8s %10s %10s %8s %8s\n", "run", "make_s", "cli_s", "ceil_s", "render_fps",
-              "pred_s", "r+e_s", "make/ceil", "cli/ceil", "make_cpu", "ceil_cpu");
+  std::printf("%-8s %8s %8s %8s %10s %8s %8s %10s %10s %9s %8s %8s\n", "run", "make_s", "cli_s", "ceil_s",
+              "render_fps", "pred_s", "r+e_s", "make/ceil", "cli/ceil", "r+e/ceil", "make_cpu", "ceil_cpu");
 
   // Every frame drawn once up front, for the ceiling (1.4 GB at the defaults); this also
   // warms the caches and the model before the first timed run.
@@ -215,14 +211,18 @@ int main(int argc, char** argv) try {
     for (const Row& r : rows) values.push_back(r.*field);
     return median(values);
   };
-  std::vector<double> ratios, cli_ratios;
-  for (const Row& r : rows) ratios.push_back(r.make / r.ceiling), cli_ratios.push_back(r.make_cli / r.ceiling);
+  std::vector<double> ratios, cli_ratios, render_ratios;
+  for (const Row& r : rows) {
+    ratios.push_back(r.make / r.ceiling);
+    cli_ratios.push_back(r.make_cli / r.ceiling);
+    render_ratios.push_back(r.render_encode / r.ceiling);
+  }
   const Row m{column(&Row::make),          column(&Row::make_cli), column(&Row::ceiling),
               column(&Row::render_fps),    column(&Row::predict),  column(&Row::render_encode),
               column(&Row::make_cpu),      column(&Row::ceiling_cpu)};
-  std::printf("%-8s %8.2f %8.2f %8.2f %10.1f %8.2f %8.2f %10.2f %10.2f %8.2f %8.2f\n", "median", m.make, m.make_cli,
-              m.ceiling, m.render_fps, m.predict, m.render_encode, median(ratios), median(cli_ratios), m.make_cpu,
-              m.ceiling_cpu);
+  std::printf("%-8s %8.2f %8.2f %8.2f %10.1f %8.2f %8.2f %10.2f %10.2f %9.2f %8.2f %8.2f\n", "median", m.make,
+              m.make_cli, m.ceiling, m.render_fps, m.predict, m.render_encode, median(ratios), median(cli_ratios),
+              median(render_ratios), m.make_cpu, m.ceiling_cpu);
   std::printf("(medians of each column; the ratios are the medians of each run's own ratio)\n");
   return 0;
 } catch (const std::exception& e) {

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <string>
 
+#include "bench_data.h"
 #include "audio/decode.h"
 #include "mux/mp4_writer.h"
 #include "render/compare_layout.h"
@@ -24,12 +25,7 @@ namespace {
 using namespace voiceface;
 namespace fs = std::filesystem;
 
-fs::path ravdess_dir() {
-  // The fixture every clone has, so that figures compare across machines; VOICEFACE_DATA
-  // points a run at another RAVDESS-layout directory (the full corpus) instead.
-  const char* env = std::getenv("VOICEFACE_DATA");
-  return fs::path(env && *env ? env : VOICEFACE_BENCH_DATA) / "ravdess";
-}
+using bench::ravdess_dir;
 
 // MANIFEST.csv's first two takes: the audio of the first, and both tracks retimed to it.
 struct Take {

@@ -16,6 +16,7 @@
 #include <fstream>
 #include <string>
 
+#include "bench_data.h"
 #include "audio/decode.h"
 #include "model/predictor.h"
 
@@ -23,12 +24,7 @@ namespace {
 
 using namespace voiceface;
 
-std::filesystem::path ravdess_dir() {
-  // The fixture every clone has, so that figures compare across machines; VOICEFACE_DATA
-  // points a run at another RAVDESS-layout directory (the full corpus) instead.
-  const char* env = std::getenv("VOICEFACE_DATA");
-  return std::filesystem::path(env && *env ? env : VOICEFACE_BENCH_DATA) / "ravdess";
-}
+using bench::ravdess_dir;
 
 // The takes listed in MANIFEST.csv, decoded, in order.
 std::vector<AudioClip> takes(std::size_t count) {
