@@ -61,10 +61,12 @@ std::vector<double> hann_window(int length) {
   return w;
 }
 
-double active_speech_power(const std::vector<float>& samples, const FeatureConfig& config) {
+ActiveSpeech measure_active_speech(const std::vector<float>& samples, const FeatureConfig& config) {
   config.validate();
+  ActiveSpeech speech;
   const std::int64_t count = whole_frames(samples.size(), config);
-  if (count == 0) return 0.0;
+  speech.active.assign(static_cast<std::size_t>(count), 0);
+  if (count == 0) return speech;
   std::vector<double> energy(static_cast<std::size_t>(count));
   for (std::int64_t i = 0; i < count; ++i)
     energy[static_cast<std::size_t>(i)] =
@@ -76,17 +78,23 @@ double active_speech_power(const std::vector<float>& samples, const FeatureConfi
   double reference = sorted[k];
   // Speech in under 5% of the frames: the loudest frame is the reference instead.
   if (reference <= 0.0) reference = *std::max_element(energy.begin(), energy.end());
-  if (reference <= 0.0) return 0.0;  // digital silence
+  if (reference <= 0.0) return speech;  // digital silence
 
   double sum = 0.0;
   std::int64_t active = 0;
-  for (const double e : energy) {
-    if (e >= reference * kActiveFraction) {
-      sum += e;
+  for (std::size_t i = 0; i < energy.size(); ++i) {
+    if (energy[i] >= reference * kActiveFraction) {
+      sum += energy[i];
       ++active;
+      speech.active[i] = 1;
     }
   }
-  return sum / static_cast<double>(active);
+  speech.power = sum / static_cast<double>(active);
+  return speech;
+}
+
+double active_speech_power(const std::vector<float>& samples, const FeatureConfig& config) {
+  return measure_active_speech(samples, config).power;
 }
 
 double volume_normalization_gain(const std::vector<float>& samples, const FeatureConfig& config) {
@@ -104,7 +112,9 @@ AutocorrelationFrames autocorrelation_frames(const AnalysisSignal& signal, const
   out.values.assign(static_cast<std::size_t>(out.count * lags), 0.0f);
   if (out.count == 0) return out;
 
-  const double gain = volume_normalization_gain(signal.samples, config);
+  ActiveSpeech speech = measure_active_speech(signal.samples, config);
+  out.active = std::move(speech.active);
+  const double gain = speech.power > 0.0 ? kTargetRms / std::sqrt(speech.power) : 1.0;
   const std::vector<double> window = hann_window(length);
   double window_power = 0.0;
   for (const double w : window) window_power += w * w;

@@ -59,6 +59,10 @@ struct AutocorrelationFrames {
   FeatureConfig config;
   std::int64_t count = 0;
   std::vector<float> values;  // count x K, row-major
+  // Per frame: 1 when it is active speech by the volume measurement's rule (energy within
+  // 40 dB of the 95th-percentile frame), 0 in the pauses. Empty when unknown (features
+  // made by hand): then no frame counts as a pause.
+  std::vector<std::uint8_t> active;
 
   const float* row(std::int64_t i) const { return values.data() + i * config.coefficients; }
 };
@@ -75,6 +79,13 @@ double volume_normalization_gain(const std::vector<float>& samples, const Featur
 // brings to kTargetRms squared; 0 for digital silence or a signal shorter than one frame.
 // Also the speech level an SNR is measured against (degrade/degrade.h).
 double active_speech_power(const std::vector<float>& samples, const FeatureConfig& config);
+// Both at once: the power above and which frames are active speech (all 0 for digital
+// silence).
+struct ActiveSpeech {
+  double power = 0.0;
+  std::vector<std::uint8_t> active;  // per frame
+};
+ActiveSpeech measure_active_speech(const std::vector<float>& samples, const FeatureConfig& config);
 
 // First audio frame of the window centred on time t (may be negative or past the end:
 // copy_window zero-pads). The window's span, from its first frame's first sample to its

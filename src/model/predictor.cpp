@@ -186,7 +186,37 @@ AuTrack predict_track(const Model& model, const features::AutocorrelationFrames&
       track.set_value(n, a, std::isfinite(v) ? std::clamp(v, 0.0f, 5.0f) : 0.0f);
     }
   }
+  if (options.rest_in_pauses) rest_mouth_in_pauses(track, features);
   return track;
+}
+
+void rest_mouth_in_pauses(AuTrack& track, const features::AutocorrelationFrames& features) {
+  if (features.active.empty() || static_cast<std::int64_t>(features.active.size()) != features.count) return;
+  std::vector<std::size_t> mouth;
+  for (const char* au : {"AU25", "AU26", "AU27"})
+    if (const auto index = track.index_of(au)) mouth.push_back(*index);
+  if (mouth.empty()) return;
+  const features::FeatureConfig& config = features.config;
+  const double rate = AnalysisSignal::kSampleRate;
+  // The audio frames wholly inside the output frame's period [t - T/2, t + T/2]: frame i
+  // spans samples [i hop, i hop + frame).
+  const double half_period = track.rate().time_of(1) / 2.0;
+  for (std::int64_t n = 0; n < track.frames(); ++n) {
+    const double t = track.rate().time_of(n);
+    const std::int64_t from =
+        std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((t - half_period) * rate / config.hop_samples)));
+    const std::int64_t to = std::min<std::int64_t>(
+        features.count,
+        static_cast<std::int64_t>(std::floor(((t + half_period) * rate - config.frame_samples) / config.hop_samples)) + 1);
+    bool pause = true;  // past the file's ends there is no sound
+    for (std::int64_t i = from; i < to && pause; ++i) pause = features.active[static_cast<std::size_t>(i)] == 0;
+    if (!pause) continue;
+    float opening = 0.0f;
+    for (const std::size_t a : mouth) opening += track.value(n, a);
+    if (opening <= kRestMouthOpening) continue;
+    const float scale = kRestMouthOpening / opening;
+    for (const std::size_t a : mouth) track.set_value(n, a, track.value(n, a) * scale);
+  }
 }
 
 AuTrack predict_track(const Model& model, const AudioClip& clip, const PredictOptions& options,

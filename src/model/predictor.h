@@ -29,7 +29,23 @@ struct PredictOptions {
   // Output frames per inference batch. Small batches keep the LSTMs' per-step tensors in
   // cache: on a 2-core CPU 64 windows ran ~1.5x faster per window than 256, ~3x than 1024.
   int batch = 64;
+  // The mouth rests in the pauses: see rest_mouth_in_pauses.
+  bool rest_in_pauses = true;
 };
+
+// The mouth at rest where nobody speaks. OpenFace, which the models learn from, often sees
+// parted lips in the pauses (a third of RAVDESS's quiet frames have AU25 + AU26 >= 1), and
+// a network cannot tell a pause in a recording from the digital silence between a TTS
+// voice's phrases, so without this a cartoon keeps its mouth ajar in silence. An output
+// frame is a pause when every audio frame wholly within its own frame period (half a
+// period either side of its time, the span `voiceface check` measures a frame's loudness
+// over) is inactive (features.active: 40 dB below the 95th-percentile frame, the rule
+// that leaves pauses out of the volume measurement); there the mouth-opening AUs (AU25,
+// AU26, AU27) are scaled down together so that their sum is at most kRestMouthOpening
+// (closed by check's measure, which calls a mouth open from 1.0). A frame that hears any
+// speech keeps the network's values. Nothing happens where features.active is empty.
+inline constexpr float kRestMouthOpening = 0.5f;
+void rest_mouth_in_pauses(AuTrack& track, const features::AutocorrelationFrames& features);
 
 // Sequence networks' chunks, in audio frames: 8 s cores, 2 s of context on either side
 // (RAVDESS takes, 3-5 s, are read whole, as in training).

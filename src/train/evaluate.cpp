@@ -279,7 +279,7 @@ std::string format_table(const EvaluationReport& report) {
     std::snprintf(line, sizeof line, "%-20s", "condition");
     out << line;
     for (const std::string& au : report.aus) {
-      std::snprintf(line, sizeof line, "%22s", au.c_str());
+      std::snprintf(line, sizeof line, "%24s", au.c_str());
       out << line;
     }
     out << "\n";
@@ -291,7 +291,7 @@ std::string format_table(const EvaluationReport& report) {
         const EvaluationRow* loud = report.find(au, kLoudnessPredictor, condition);
         std::string text = cell(ours->metrics.ccc, 0, 3) + " / " + cell(ours->metrics.pearson_clip_mean, 0, 3);
         if (loud) text += " (" + cell(loud->metrics.ccc, 0, 3) + ")";
-        std::snprintf(line, sizeof line, "%22s", text.c_str());
+        std::snprintf(line, sizeof line, "%24s", text.c_str());
         out << line;
       }
       out << "\n";
