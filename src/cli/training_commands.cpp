@@ -60,7 +60,7 @@ struct TrainArgs {
 struct EvaluateArgs {
   std::string model, data, actors = "17,18,19,20", baseline_actors, csv, json, degrade;
   std::uint64_t degrade_seed = 1;
-  bool overwrite = false;
+  bool no_rest = false, overwrite = false;
 };
 
 }  // namespace
@@ -151,6 +151,8 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
                     "reverb:0.5,telephone,mp3:64,opus:16 (docs/model.md lists them)");
     cmd->add_option("--degrade-seed", args->degrade_seed, "seed of the noise and rooms --degrade draws")
         ->capture_default_str();
+    cmd->add_flag("--no-rest", args->no_rest,
+                  "measure the network's own mouth in the pauses (without the predictor's rest there)");
     cmd->add_option("--csv", args->csv, "also write the table as CSV");
     cmd->add_option("--json", args->json, "also write the report as JSON");
     cmd->add_flag("-y,--overwrite", args->overwrite, "replace existing CSV/JSON files");
@@ -164,6 +166,7 @@ void register_training_commands(CLI::App& app, std::vector<Command>& commands) {
                           if (!args->degrade.empty())
                             options.degraded.conditions = degrade::parse_condition_list(args->degrade);
                           options.degraded.degrade_seed = args->degrade_seed;
+                          options.degraded.rest_in_pauses = !args->no_rest;
                           options.csv_output = args->csv;
                           options.json_output = args->json;
                           options.overwrite = args->overwrite;

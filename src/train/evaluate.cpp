@@ -92,7 +92,7 @@ Baselines fit_baselines(const Dataset& data, const std::vector<std::size_t>& tak
   return baselines;
 }
 
-AuTrack predict_take(const model::Model& model, const Take& take, int threads) {
+AuTrack predict_take(const model::Model& model, const Take& take, int threads, bool rest_in_pauses) {
   // The take's features were computed for some window; only the per-frame parameters must
   // match the model's, the window is cut by the predictor.
   features::AutocorrelationFrames frames = take.features;
@@ -104,6 +104,7 @@ AuTrack predict_take(const model::Model& model, const Take& take, int threads) {
   model::PredictOptions options;
   options.fps = take.labels.rate();
   options.threads = threads;
+  options.rest_in_pauses = rest_in_pauses;
   NullProgress quiet;
   return model::predict_track(model, frames, take.frames(), options, quiet);
 }
@@ -173,7 +174,7 @@ EvaluationReport evaluate(const model::Model& model, const Dataset& data, const 
         heard.emplace(degraded_take(clean, {AugmentStep{condition, 0}}, rng, babble_voices, data.features));
       }
       const Take& take = heard ? *heard : clean;
-      const AuTrack predicted = predict_take(model, take, threads);
+      const AuTrack predicted = predict_take(model, take, threads, degraded.rest_in_pauses);
       const std::vector<float> envelope = loudness_envelope(take);
       for (std::size_t a = 0; a < n_aus; ++a) {
         const std::size_t column = model_columns[a];

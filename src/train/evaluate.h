@@ -53,7 +53,8 @@ Baselines fit_baselines(const Dataset& data, const std::vector<std::size_t>& tak
 
 // The model's prediction for every label frame of a take, at the label track's rate,
 // clamped to 0-5 (model::predict_track on the take's precomputed features).
-AuTrack predict_take(const model::Model& model, const Take& take, int threads = 0);
+// `rest_in_pauses`: model::PredictOptions's, on as in the product.
+AuTrack predict_take(const model::Model& model, const Take& take, int threads = 0, bool rest_in_pauses = true);
 
 struct EvaluationRow {
   std::string condition = "clean";  // what the evaluated audio went through (degrade/degrade.h)
@@ -89,6 +90,9 @@ struct EvaluationReport {
 struct EvaluateConditions {
   std::vector<degrade::Condition> conditions;
   std::uint64_t degrade_seed = 1;
+  // The predictor's mouth rest in the pauses (model/predictor.h), on as `predict` has it;
+  // off (`evaluate --no-rest`) measures the network's own output.
+  bool rest_in_pauses = true;
 };
 EvaluationReport evaluate(const model::Model& model, const Dataset& data, const std::vector<int>& actors,
                           ProgressSink& progress, const std::vector<int>& baseline_actors = {}, int threads = 0,

@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "cli/cli_support.h"
 #include "mux/mp4_probe.h"
@@ -130,6 +133,39 @@ TEST(MakeCommand, SeveralInputsNeedAnOutputDirectory) {
   const RunResult result = run_voiceface(args);
   EXPECT_EQ(result.exit_code, 2) << show(args, result);
   EXPECT_TRUE(list_dir(dir.path()).empty());
+}
+
+}  // namespace
+}  // namespace voiceface::testing
+
+namespace voiceface::testing {
+namespace {
+
+// TTS leaves digital silence between its phrases; the mouth must rest there (docs/model.md,
+// "The mouth rests in the pauses"), measured by `voiceface check` as a user would.
+TEST(PredictCommand, TtsSpeechKeepsTheMouthClosedInItsSilences) {
+  if (run_program("espeak-ng", {"--version"}).exit_code != 0) GTEST_SKIP() << "espeak-ng is not installed";
+  ScratchDir dir;
+  int silent = 0, open = 0;
+  for (const auto& [voice, text] :
+       {std::pair<std::string, std::string>{"en-us", "The weather is lovely today. Shall we walk to the park?"},
+        {"de", "Guten Morgen. Wie geht es dir heute? Mir geht es gut, danke."}}) {
+    const fs::path wav = dir / (voice + ".wav"), csv = dir / (voice + ".csv");
+    ASSERT_EQ(run_program("espeak-ng", {"-v", voice, "-w", wav.string(), text}).exit_code, 0);
+    const std::vector<std::string> predict{"--threads", "1", "predict", wav.string(), "-o", csv.string()};
+    const RunResult predicted = run_voiceface(predict);
+    ASSERT_EQ(predicted.exit_code, 0) << show(predict, predicted);
+    const std::vector<std::string> check{"check", wav.string(), csv.string(), "--json"};
+    const RunResult checked = run_voiceface(check);
+    ASSERT_EQ(checked.exit_code, 0) << show(check, checked);
+    const nlohmann::json report = nlohmann::json::parse(checked.out);
+    silent += report["frames"]["silent"].get<int>();
+    open += report["frames"]["silent_open"].get<int>();
+    // The lag: within two frames (docs/model.md gives the figures per voice).
+    EXPECT_LT(std::abs(report["lag_ms"].get<double>()), 2 * 1000.0 / 30) << voice;
+  }
+  EXPECT_GE(silent, 20);
+  EXPECT_LE(open, silent * 3 / 100) << open << " of " << silent << " silent frames with the mouth open";
 }
 
 }  // namespace

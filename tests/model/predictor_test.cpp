@@ -4,12 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "audio/decode.h"
 #include "audio/resample.h"
 #include "common/error.h"
+#include "features/loudness.h"
 #include "support/test_support.h"
 
 namespace voiceface::model {
@@ -251,6 +253,7 @@ TEST(Predictor, OutputsAreClampedAndDeNormalized) {
   NullProgress quiet;
   PredictOptions options;
   options.threads = 1;
+  options.rest_in_pauses = false;  // the network's values, not the mouth's rest in the pauses
   m.targets.mean = {100.0f, -100.0f, 1.25f, 1.25f};
   m.targets.stddev = {1.0f, 1.0f, 1e-6f, 1e-6f};
   const AuTrack track = predict_track(m, clip, options, quiet);
@@ -305,6 +308,68 @@ TEST(Predictor, LeavesATrainingNetworkTraining) {
   one_thread.threads = 1;
   predict_track(m, first_take(), one_thread, quiet);
   EXPECT_TRUE(m.network->is_training());
+}
+
+}  // namespace
+}  // namespace voiceface::model
+
+namespace voiceface::model {
+namespace {
+
+// Two real takes with a second of digital silence between them, as TTS leaves between
+// phrases.
+AudioClip takes_with_a_silent_second() {
+  const AudioClip a = decode_audio(voiceface::testing::ravdess_takes().at(0).audio);
+  const AudioClip b = decode_audio(voiceface::testing::ravdess_takes().at(1).audio);
+  AudioClip joined = a;
+  joined.samples.insert(joined.samples.end(), static_cast<std::size_t>(a.sample_rate * a.channels), 0.0f);
+  joined.samples.insert(joined.samples.end(), b.samples.begin(), b.samples.end());
+  return joined;
+}
+
+TEST(Predictor, TheMouthRestsInDigitalSilenceAndNowhereElse) {
+  const AudioClip clip = takes_with_a_silent_second();
+  const Model model = load_default_model();
+  PredictOptions options;
+  options.threads = 1;
+  NullProgress quiet;
+  const AuTrack rested = predict_track(model, clip, options, quiet);
+  options.rest_in_pauses = false;
+  const AuTrack raw = predict_track(model, clip, options, quiet);
+  ASSERT_EQ(rested.frames(), raw.frames());
+  const std::size_t au25 = *rested.index_of("AU25"), au26 = *rested.index_of("AU26");
+  const double gap_start = decode_audio(voiceface::testing::ravdess_takes().at(0).audio).duration_seconds();
+  // The sound at each frame, measured apart from the predictor: where the mouth was
+  // rested it must be 40 dB or more below the loudest frame.
+  const std::vector<float> loudness = features::loudness_envelope(to_analysis(clip).samples, model.spec.features,
+                                                                  rested.rate(), rested.frames());
+  const float loudest = *std::max_element(loudness.begin(), loudness.end());
+  int in_gap = 0, rested_in_sound = 0, rested_frames = 0, rested_elsewhere = 0;
+  for (std::int64_t n = 0; n < rested.frames(); ++n) {
+    const double t = rested.rate().time_of(n);
+    const float opening = rested.value(n, au25) + rested.value(n, au26);
+    const float raw_opening = raw.value(n, au25) + raw.value(n, au26);
+    // The AUs that do not open the mouth are never touched.
+    EXPECT_FLOAT_EQ(rested.value(n, 0), raw.value(n, 0));
+    EXPECT_FLOAT_EQ(rested.value(n, 1), raw.value(n, 1));
+    if (t > gap_start + 0.05 && t < gap_start + 0.95) {
+      ++in_gap;
+      EXPECT_LE(opening, kRestMouthOpening + 1e-5f) << "frame " << n;
+      if (raw_opening > kRestMouthOpening) {
+        ++rested_frames;
+        // Scaled together: the lips-part / jaw-drop proportion is kept.
+        EXPECT_NEAR(rested.value(n, au25) * raw.value(n, au26), raw.value(n, au25) * rested.value(n, au26), 1e-4);
+      }
+    }
+    if (opening != raw_opening) {
+      if (loudness[static_cast<std::size_t>(n)] > 0.01f * loudest) ++rested_in_sound;
+      if (t < gap_start || t > gap_start + 1.0) ++rested_elsewhere;  // the takes' own pauses
+    }
+  }
+  EXPECT_GE(in_gap, 25);
+  EXPECT_EQ(rested_in_sound, 0) << "the mouth was rested where there is sound";
+  std::cerr << rested_frames << " of " << in_gap << " frames of the silent second and " << rested_elsewhere
+            << " frames of the takes' own pauses were rested\n";
 }
 
 }  // namespace

@@ -156,3 +156,55 @@ TEST(Evaluate, RunEvaluationWritesItsFiles) {
 
 }  // namespace
 }  // namespace voiceface::train
+
+namespace voiceface::train {
+namespace {
+
+TEST(EvaluateDegraded, GivesEveryConditionItsRowsAndLeavesCleanAsItWas) {
+  const model::Model model = untrained_model();
+  NullProgress quiet;
+  const EvaluationReport plain = evaluate(model, data(), {18}, quiet, {}, 1);
+  EvaluateConditions degraded;
+  degraded.conditions = degrade::parse_condition_list("clean,noise-white:0,noise-babble:0,speed:1.1");
+  const EvaluationReport report = evaluate(model, data(), {18}, quiet, {}, 1, degraded);
+  EXPECT_EQ(report.conditions, (std::vector<std::string>{"clean", "noise-white:0", "noise-babble:0", "speed:1.1"}));
+  ASSERT_EQ(report.rows.size(), 4 * plain.rows.size());
+  for (const EvaluationRow& row : plain.rows) {
+    const EvaluationRow* clean = report.find(row.au, row.predictor, "clean");
+    ASSERT_NE(clean, nullptr);
+    EXPECT_DOUBLE_EQ(clean->metrics.mae, row.metrics.mae) << row.au << " " << row.predictor;
+  }
+  // The model and the loudness baseline hear the noise; the training mean does not care.
+  for (const std::string condition : {"noise-white:0", "noise-babble:0"}) {
+    EXPECT_NE(report.find("AU26", kModelPredictor, condition)->metrics.mae, plain.find("AU26", kModelPredictor)->metrics.mae);
+    EXPECT_NE(report.find("AU26", kLoudnessPredictor, condition)->metrics.mae,
+              plain.find("AU26", kLoudnessPredictor)->metrics.mae);
+    EXPECT_DOUBLE_EQ(report.find("AU26", kMeanPredictor, condition)->metrics.mae,
+                     plain.find("AU26", kMeanPredictor)->metrics.mae);
+  }
+  // The same seed, the same noise, whatever the list's order; another seed, other noise.
+  EvaluateConditions alone;
+  alone.conditions = degrade::parse_condition_list("noise-white:0");
+  const EvaluationReport again = evaluate(model, data(), {18}, quiet, {}, 1, alone);
+  EXPECT_DOUBLE_EQ(again.find("AU26", kModelPredictor)->metrics.mae,
+                   report.find("AU26", kModelPredictor, "noise-white:0")->metrics.mae);
+  alone.degrade_seed = 2;
+  EXPECT_NE(evaluate(model, data(), {18}, quiet, {}, 1, alone).find("AU26", kModelPredictor)->metrics.mae,
+            again.find("AU26", kModelPredictor)->metrics.mae);
+
+  // Every form names the conditions.
+  const std::string csv = format_csv(report);
+  EXPECT_EQ(csv.rfind("condition,au,predictor,", 0), 0u) << csv.substr(0, 80);
+  EXPECT_NE(csv.find("\nnoise-babble:0,AU26,rms loudness,"), std::string::npos);
+  const nlohmann::json json = to_json(report);
+  EXPECT_EQ(json["conditions"].size(), 4u);
+  EXPECT_DOUBLE_EQ(json["conditions"]["speed:1.1"]["aus"]["AU25"]["model"]["mae"].get<double>(),
+                   report.find("AU25", kModelPredictor, "speed:1.1")->metrics.mae);
+  EXPECT_EQ(json["aus"], json["conditions"]["clean"]["aus"]);
+  const std::string table = format_table(report);
+  EXPECT_NE(table.find("Condition: noise-babble:0"), std::string::npos);
+  EXPECT_NE(table.find("Summary: model CCC pool / r clip per condition"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace voiceface::train
