@@ -19,7 +19,7 @@ jobs=${VOICEFACE_CI_JOBS:-$(nproc)}
 # index and buffer arithmetic, and of model_test all but the cases whose time goes into
 # libtorch's arithmetic, which ASan cannot see into.
 programs=(
-  audio_tests track_tests features_test
+  audio_tests track_tests features_test degrade_tests check_tests
   render_rig_test render_draw_test render_style_file_test render_layout_test
   test_mp4_writer model_test fuzz_regression_test
 )
