@@ -30,22 +30,23 @@ constexpr double kPi = 3.14159265358979323846;
 struct Family {
   Kind kind;
   const char* name;
-  bool has_value;
-  double low, high;  // accepted values
+  const char* value_name;  // what follows the colon in a name; nullptr: nothing does
+  double low, high;        // accepted values
   const char* unit;
+  bool has_value() const { return value_name != nullptr; }
 };
 constexpr Family kFamilies[] = {
-    {Kind::clean, "clean", false, 0, 0, ""},
-    {Kind::white_noise, "noise-white", true, -20, 80, "dB SNR"},
-    {Kind::pink_noise, "noise-pink", true, -20, 80, "dB SNR"},
-    {Kind::brown_noise, "noise-brown", true, -20, 80, "dB SNR"},
-    {Kind::babble, "noise-babble", true, -20, 80, "dB SNR"},
-    {Kind::reverb, "reverb", true, 0.05, 4, "s RT60"},
-    {Kind::telephone, "telephone", false, 0, 0, ""},
-    {Kind::mp3, "mp3", true, 8, 320, "kbit/s"},
-    {Kind::opus, "opus", true, 6, 256, "kbit/s"},
-    {Kind::gain, "gain", true, -60, 40, "dB"},
-    {Kind::speed, "speed", true, 0.5, 2, "x"},
+    {Kind::clean, "clean", nullptr, 0, 0, ""},
+    {Kind::white_noise, "noise-white", "SNR", -20, 80, "dB SNR"},
+    {Kind::pink_noise, "noise-pink", "SNR", -20, 80, "dB SNR"},
+    {Kind::brown_noise, "noise-brown", "SNR", -20, 80, "dB SNR"},
+    {Kind::babble, "noise-babble", "SNR", -20, 80, "dB SNR"},
+    {Kind::reverb, "reverb", "RT60", 0.05, 4, "s RT60"},
+    {Kind::telephone, "telephone", nullptr, 0, 0, ""},
+    {Kind::mp3, "mp3", "KBITS", 8, 320, "kbit/s"},
+    {Kind::opus, "opus", "KBITS", 6, 256, "kbit/s"},
+    {Kind::gain, "gain", "DB", -60, 40, "dB"},
+    {Kind::speed, "speed", "FACTOR", 0.5, 2, "x"},
 };
 
 const Family& family_of(Kind kind) {
@@ -59,8 +60,7 @@ std::string accepted_names() {
   for (const Family& f : kFamilies) {
     if (!text.empty()) text += ", ";
     text += f.name;
-    if (f.has_value) text += std::string(":") + (f.kind == Kind::reverb ? "RT60" : f.kind == Kind::speed ? "FACTOR"
-                                                 : f.kind == Kind::gain ? "DB" : f.kind == Kind::mp3 || f.kind == Kind::opus ? "KBITS" : "SNR");
+    if (f.has_value()) text += std::string(":") + f.value_name;
   }
   return text;
 }
@@ -256,7 +256,7 @@ void check(int rc, const std::string& what) {
 
 std::string Condition::name() const {
   const Family& f = family_of(kind);
-  return f.has_value ? std::string(f.name) + ":" + number_text(value) : f.name;
+  return f.has_value() ? std::string(f.name) + ":" + number_text(value) : f.name;
 }
 
 Condition parse_condition(const std::string& text) {
@@ -265,7 +265,7 @@ Condition parse_condition(const std::string& text) {
   for (const Family& f : kFamilies) {
     if (name != f.name) continue;
     Condition condition{f.kind, 0};
-    if (!f.has_value) {
+    if (!f.has_value()) {
       if (colon != std::string::npos) throw UsageError("degradation '" + text + "': " + f.name + " takes no value");
       return condition;
     }
