@@ -108,17 +108,26 @@ std::vector<AVComplexFloat> to_complex(const std::vector<float>& x, int size) {
   return c;
 }
 
+// The inverse transform of FFT(a) x FFT(b) (with FFT(a) conjugated when asked: then it is
+// the cross-correlation of a and b rather than their convolution), unscaled by 1/size.
+std::vector<AVComplexFloat> spectral_product(const std::vector<float>& a, const std::vector<float>& b, int size,
+                                             bool conjugate_a) {
+  Fft forward(size, false), inverse(size, true);
+  std::vector<AVComplexFloat> product = forward(to_complex(a, size));
+  const std::vector<AVComplexFloat> other = forward(to_complex(b, size));
+  for (std::size_t k = 0; k < product.size(); ++k) {
+    std::complex<float> x(product[k].re, product[k].im);
+    if (conjugate_a) x = std::conj(x);
+    const std::complex<float> p = x * std::complex<float>(other[k].re, other[k].im);
+    product[k] = {p.real(), p.imag()};
+  }
+  return inverse(std::move(product));
+}
+
 // The first `length` samples of x convolved with h.
 std::vector<float> convolve(const std::vector<float>& x, const std::vector<float>& h, std::size_t length) {
   const int size = fft_size_for(x.size() + h.size());
-  Fft forward(size, false), inverse(size, true);
-  std::vector<AVComplexFloat> a = forward(to_complex(x, size));
-  const std::vector<AVComplexFloat> b = forward(to_complex(h, size));
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    const std::complex<float> p = std::complex<float>(a[k].re, a[k].im) * std::complex<float>(b[k].re, b[k].im);
-    a[k] = {p.real(), p.imag()};
-  }
-  const std::vector<AVComplexFloat> y = inverse(std::move(a));
+  const std::vector<AVComplexFloat> y = spectral_product(x, h, size, false);
   std::vector<float> out(length, 0.0f);
   for (std::size_t i = 0; i < length && i < y.size(); ++i) out[i] = y[i].re / static_cast<float>(size);
   return out;
@@ -471,14 +480,7 @@ int measure_delay(const std::vector<float>& reference, const std::vector<float>&
   if (mean_square(reference) <= 0.0 || mean_square(delayed) <= 0.0 || max_delay <= 0) return 0;
   // c[d] = sum_n reference[n] delayed[n + d] for d = 0..max_delay, by one FFT product.
   const int size = fft_size_for(std::max(reference.size(), delayed.size()) + static_cast<std::size_t>(max_delay) + 1);
-  Fft forward(size, false), inverse(size, true);
-  std::vector<AVComplexFloat> a = forward(to_complex(reference, size));
-  const std::vector<AVComplexFloat> b = forward(to_complex(delayed, size));
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    const std::complex<float> p = std::conj(std::complex<float>(a[k].re, a[k].im)) * std::complex<float>(b[k].re, b[k].im);
-    a[k] = {p.real(), p.imag()};
-  }
-  const std::vector<AVComplexFloat> c = inverse(std::move(a));
+  const std::vector<AVComplexFloat> c = spectral_product(reference, delayed, size, true);
   int best = 0;
   for (int d = 1; d <= max_delay && d < size; ++d)
     if (c[static_cast<std::size_t>(d)].re > c[static_cast<std::size_t>(best)].re) best = d;

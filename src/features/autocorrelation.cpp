@@ -97,9 +97,15 @@ double active_speech_power(const std::vector<float>& samples, const FeatureConfi
   return measure_active_speech(samples, config).power;
 }
 
-double volume_normalization_gain(const std::vector<float>& samples, const FeatureConfig& config) {
-  const double power = active_speech_power(samples, config);
+namespace {
+// The gain that brings an active-speech power to kTargetRms.
+double gain_for_power(double power) {
   return power > 0.0 ? kTargetRms / std::sqrt(power) : 1.0;  // digital silence: nothing to normalize
+}
+}  // namespace
+
+double volume_normalization_gain(const std::vector<float>& samples, const FeatureConfig& config) {
+  return gain_for_power(active_speech_power(samples, config));
 }
 
 AutocorrelationFrames autocorrelation_frames(const AnalysisSignal& signal, const FeatureConfig& config) {
@@ -114,7 +120,7 @@ AutocorrelationFrames autocorrelation_frames(const AnalysisSignal& signal, const
 
   ActiveSpeech speech = measure_active_speech(signal.samples, config);
   out.active = std::move(speech.active);
-  const double gain = speech.power > 0.0 ? kTargetRms / std::sqrt(speech.power) : 1.0;
+  const double gain = gain_for_power(speech.power);
   const std::vector<double> window = hann_window(length);
   double window_power = 0.0;
   for (const double w : window) window_power += w * w;
