@@ -1,5 +1,5 @@
 # Networks, the model file, the built-in default model and the predictor (libtorch).
-add_library(voiceface_model STATIC network.cpp model_file.cpp default_model.cpp predictor.cpp)
+add_library(voiceface_model STATIC network.cpp lstm.cpp model_file.cpp default_model.cpp predictor.cpp)
 add_library(voiceface::model ALIAS voiceface_model)
 # TORCH_CXX_FLAGS (-D_GLIBCXX_USE_CXX11_ABI=1 on Debian) reach us as the torch target's
 # INTERFACE_COMPILE_OPTIONS through TORCH_LIBRARIES, so every user of this library is

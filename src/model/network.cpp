@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "common/error.h"
+#include "model/lstm.h"
 
 namespace voiceface::model {
 namespace {
@@ -27,10 +28,53 @@ nn::Sequential formant_network(const std::vector<std::int64_t>& channels) {
   return layers;
 }
 
-// The formant network applied to single frames, as one-frame windows: [N, K] -> [N, C].
+// A stride-2 convolution along the rows' position axis, as one matrix product: rows
+// [N, W, C] (position-major, channels last) -> [N, W', C'], with `weight` [C', C, k]. The
+// same sums as the Conv2d; but libtorch's convolution (oneDNN) runs these tiny 32-wide,
+// 1-high images at half the BLAS's speed, and unfold's im2col has a slow backward pass.
+// Here the input reshaped, without a copy, to [N * W/2, 2C] holds each output position's
+// taps on 2w and 2w + 1 side by side; for k = 3 (padding 1) the tap on 2w - 1, the odd half
+// of the row before, is put in front of them (one copy, [N * W/2, 3C]). k = 2 (no padding)
+// is the reshaped input alone, and k = W (one output) the whole row.
+torch::Tensor stride2_conv(const torch::Tensor& rows, const torch::Tensor& weight, const torch::Tensor& bias) {
+  const auto n = rows.size(0), width = rows.size(1), in = rows.size(2);
+  const auto out = weight.size(0), taps = weight.size(2);
+  // [C', C, taps] -> [taps * C, C'], rows ordered as the input's (position, channel).
+  const torch::Tensor position_major = weight.permute({2, 1, 0}).reshape({taps * in, out});
+  if (taps == width) return torch::addmm(bias, rows.reshape({n, width * in}), position_major).view({n, 1, out});
+  if (width % 2 != 0 || (taps != 2 && taps != 3))
+    throw std::logic_error("stride2_conv: " + std::to_string(taps) + " taps over " + std::to_string(width) + " positions");
+  const auto half = width / 2;
+  const torch::Tensor pairs = rows.reshape({n, half, 2 * in});  // [x(2w), x(2w + 1)]
+  if (taps == 2) return torch::addmm(bias, pairs.view({n * half, 2 * in}), position_major).view({n, half, out});
+  // x(2w - 1) = the odd half of pair w - 1; zero padding before the first.
+  const torch::Tensor before = torch::constant_pad_nd(pairs.narrow(2, in, in).narrow(1, 0, half - 1), {0, 0, 1, 0});
+  const torch::Tensor taps3 = torch::cat({before, pairs}, 2).view({n * half, 3 * in});
+  return torch::addmm(bias, taps3, position_major).view({n, half, out});
+}
+
+// A stack of [Conv2d, ReLU] layers, each a stride-2 convolution along the width (kernel
+// 1 x k) or along the height (k x 1), applied to [N, W, C] rows by stride2_conv.
+torch::Tensor conv_relu_stack(nn::Sequential& layers, torch::Tensor rows) {
+  for (const auto& layer : layers->children()) {
+    if (const auto* conv = layer->as<nn::Conv2d>()) {
+      const torch::Tensor& w = conv->weight;  // [C', C, kh, kw], one of kh, kw is 1
+      const auto taps = w.size(2) * w.size(3);
+      rows = stride2_conv(rows, w.reshape({w.size(0), w.size(1), taps}), conv->bias);
+    } else if (layer->as<nn::ReLU>() != nullptr) {
+      rows = torch::relu(rows);
+    } else {
+      throw std::logic_error("conv_relu_stack: a layer other than Conv2d or ReLU");
+    }
+  }
+  return rows;
+}
+
+// The formant network applied to single frames: [N, K] -> [N, C]. Each frame's K
+// coefficients are a 1-channel row of width K.
 torch::Tensor per_frame(nn::Sequential& formant, const torch::Tensor& frames) {
   const auto n = frames.size(0);
-  return formant->forward(frames.reshape({n, 1, 1, frames.size(1)})).reshape({n, -1});
+  return conv_relu_stack(formant, frames.reshape({n, frames.size(1), 1})).reshape({n, -1});
 }
 
 // 1x1 convolutions applied to per-frame channel vectors: [N, C] -> [N, C'].
@@ -57,7 +101,7 @@ nn::Sequential output_head(std::int64_t in, std::int64_t hidden, std::int64_t ou
 }
 
 torch::Tensor last_step(nn::LSTM& lstm, const torch::Tensor& sequence) {
-  const torch::Tensor out = std::get<0>(lstm->forward(sequence));  // [B, T, H]
+  const torch::Tensor out = lstm_outputs(lstm, sequence);  // [B, T, H]
   return out.select(1, out.size(1) - 1);
 }
 
@@ -85,8 +129,10 @@ struct CnnImpl final : AuNetworkImpl {
   }
   std::int64_t frame_channels() const override { return 256; }
   torch::Tensor frame_stage(torch::Tensor frames) override { return per_frame(formant, frames); }
+  // The articulation network over [B, T, 256] frame-major windows is the same stack of
+  // stride-2 convolutions, along time (stride2_conv).
   torch::Tensor window_stage(torch::Tensor frame_outputs) override {
-    return articulate(frame_outputs.transpose(1, 2).unsqueeze(3));
+    return head->forward(conv_relu_stack(articulation, frame_outputs).flatten(1));
   }
   // [B, 256, T, 1] -> [B, n_aus]
   torch::Tensor articulate(const torch::Tensor& maps) {
@@ -184,7 +230,7 @@ struct CnnBiLstmImpl final : NarrowFrameStage {
     head = register_module("head", output_head(2 * kBiLstmHidden, 128, au_count()));
   }
   torch::Tensor window_stage(torch::Tensor frame_outputs) override {
-    const torch::Tensor out = std::get<0>(lstm->forward(frame_outputs));  // [B, T, 2H]
+    const torch::Tensor out = lstm_outputs(lstm, frame_outputs);  // [B, T, 2H]
     const std::int64_t centre = out.size(1) / 2;
     // Forward direction after the first half of the window, backward direction after the
     // second half (read from the end): each has seen exactly one half.
@@ -228,7 +274,7 @@ struct CnnBiLstmSeqImpl final : NarrowFrameStage {
   bool reads_sequences() const override { return true; }
   torch::Tensor sequence_stage(torch::Tensor frame_outputs) override {
     const torch::Tensor local = torch::relu(temporal->forward(frame_outputs.transpose(1, 2))).transpose(1, 2);
-    const torch::Tensor out = std::get<0>(lstm->forward(local.contiguous()));  // [B, N, 2H]
+    const torch::Tensor out = lstm_outputs(lstm, local);  // [B, N, 2H]
     return head->forward(dropout->forward(out));
   }
   nn::Conv1d temporal{nullptr};

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <thread>
 
+#include <malloc.h>
+
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
 
@@ -281,6 +283,12 @@ TrainResult train_model(const TrainOptions& options, ProgressSink& progress) {
   return train_model(options, data, progress);
 }
 
+void keep_large_blocks_in_the_heap() {
+  constexpr int kMmapThreshold = 512 << 20;
+  mallopt(M_MMAP_THRESHOLD, kMmapThreshold);
+  mallopt(M_TRIM_THRESHOLD, 2 * kMmapThreshold);
+}
+
 TrainResult train_model(const TrainOptions& options, const Dataset& data, ProgressSink& progress) {
   if (options.epochs < 1) throw UsageError("the number of epochs must be at least 1");
   if (options.batch < 1) throw UsageError("the batch size must be at least 1 pair");
@@ -294,6 +302,7 @@ TrainResult train_model(const TrainOptions& options, const Dataset& data, Progre
   const fs::path checkpoint = options.checkpoint.empty() ? default_checkpoint_path(options.output) : options.checkpoint;
   check_training_outputs(options, checkpoint);
   set_threads(options.threads);
+  keep_large_blocks_in_the_heap();
 
   // ---- the split, by actor ----
   const std::vector<std::size_t> val_takes = take_indices(data, options.val_actors, true);

@@ -75,6 +75,14 @@ struct TrainOptions {
   std::function<void(const EpochRecord&)> on_epoch;
 };
 
+// A training step allocates and frees the same few large buffers every time (an LSTM's
+// gates for a minibatch are 33 MB at 1040 ms). glibc serves blocks over its mmap threshold
+// (32 MB at most, however it adapts) with fresh mappings, so each step paid for mapping,
+// zeroing and unmapping them again: 12 to 16% of the CPU time, in the kernel
+// (docs/performance.md, "Training"). This keeps blocks up to 512 MB in the heap, reused from
+// step to step (process-wide: mallopt). train_model calls it; so does the training benchmark.
+void keep_large_blocks_in_the_heap();
+
 struct TrainResult {
   std::vector<EpochRecord> epochs;  // all epochs, resumed ones included
   int best_epoch = 0;

@@ -35,3 +35,10 @@ target_compile_definitions(make_bench PRIVATE VOICEFACE_BENCH_DATA="${PROJECT_SO
   VOICEFACE_CLI="$<TARGET_FILE:voiceface>")
 add_dependencies(make_bench voiceface)
 voiceface_warnings(make_bench)
+
+# Training seconds per step and per epoch of every network on one thread, against its
+# FLOPs per step and sgemm's throughput measured in the same run: docs/performance.md.
+add_executable(train_bench train_bench.cpp)
+target_link_libraries(train_bench PRIVATE voiceface::train)
+target_compile_definitions(train_bench PRIVATE VOICEFACE_BENCH_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+voiceface_warnings(train_bench)

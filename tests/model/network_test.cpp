@@ -171,6 +171,12 @@ TEST(SequenceNetwork, GivesAValuePerAudioFrameFromTheWholeUtterance) {
   ASSERT_TRUE(net->reads_sequences());
   net->eval();
   torch::NoGradGuard no_grad;
+  // An untrained LSTM forgets within a few dozen frames (forget gates near 0.5), so that a
+  // change 175 frames away reaches the first frame only as float rounding. Forget gates
+  // held open, as a trained network can hold them, carry it the whole way.
+  for (auto& parameter : net->named_parameters())
+    if (parameter.key().find("lstm") != std::string::npos && parameter.key().find("bias") != std::string::npos)
+      parameter.value().chunk(4, 0)[1].fill_(8.0f);  // gate order i, f, g, o
   const std::int64_t N = 300;
   const auto frames = torch::rand({2 * N, 32}) * 2 - 1;
   const auto out = net->sequence_stage(net->frame_stage(frames).view({2, N, net->frame_channels()}));
@@ -180,7 +186,7 @@ TEST(SequenceNetwork, GivesAValuePerAudioFrameFromTheWholeUtterance) {
   auto changed = frames.clone();
   changed.narrow(0, N - 125, 125).uniform_(-1, 1);
   const auto out2 = net->sequence_stage(net->frame_stage(changed).view({2, N, net->frame_channels()}));
-  EXPECT_GT((out2[0][0] - out[0][0]).abs().max().item<float>(), 0.0f);
+  EXPECT_GT((out2[0][0] - out[0][0]).abs().max().item<float>(), 1e-4f);
   // Rows of the batch do not mix.
   EXPECT_TRUE(torch::allclose(out2[1], out[1]));
 }
