@@ -11,8 +11,8 @@
 #
 # Usage: examples/paper_experiment.sh [--epochs N] [--out DIR] [--build DIR] [--data DIR]
 #                                      [--jobs 1|2] [--with-ours N] [--quick]
-#   --epochs N  epochs per network (default 10: the paper ran 500; 10 keep the whole
-#               experiment near half an hour on two CPU cores, see docs/results.md)
+#   --epochs N  epochs per network (default 50: the paper ran 500; 50 take the whole
+#               experiment about 70 minutes on two CPU cores, see docs/results.md)
 #   --jobs 2    (default) two trainings at a time, one thread each: the LSTMs' many small
 #               steps use a core better alone than split over two; --jobs 1 runs them one
 #               after the other on all cores
@@ -23,7 +23,7 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-epochs=10
+epochs=50
 out=paper-experiment
 build="$root/build"
 data="${VOICEFACE_DATA:-$root/../shared/data}/ravdess"  # the full corpus (README: "The full corpus")

@@ -53,8 +53,9 @@ torch::Tensor stride2_conv(const torch::Tensor& rows, const torch::Tensor& weigh
   return torch::addmm(bias, taps3, position_major).view({n, half, out});
 }
 
-// A stack of [Conv2d, ReLU] layers, each a stride-2 convolution along the width (kernel
-// 1 x k) or along the height (k x 1), applied to [N, W, C] rows by stride2_conv.
+// A stack of [Conv2d, ReLU] layers applied to [N, W, C] rows by stride2_conv: kernels of
+// 1 x k along the width or k x 1 along the height, stride 2 (k = 2 or 3), or covering the
+// whole row (1x1 convolutions on one-wide rows included).
 torch::Tensor conv_relu_stack(nn::Sequential& layers, torch::Tensor rows) {
   for (const auto& layer : layers->children()) {
     if (const auto* conv = layer->as<nn::Conv2d>()) {
@@ -77,10 +78,11 @@ torch::Tensor per_frame(nn::Sequential& formant, const torch::Tensor& frames) {
   return conv_relu_stack(formant, frames.reshape({n, frames.size(1), 1})).reshape({n, -1});
 }
 
-// 1x1 convolutions applied to per-frame channel vectors: [N, C] -> [N, C'].
+// 1x1 convolutions applied to per-frame channel vectors: [N, C] -> [N, C'] (one-wide rows
+// for conv_relu_stack: each layer one matrix product).
 torch::Tensor pointwise(nn::Sequential& layers, const torch::Tensor& channels) {
   const auto n = channels.size(0);
-  return layers->forward(channels.reshape({n, channels.size(1), 1, 1})).reshape({n, -1});
+  return conv_relu_stack(layers, channels.reshape({n, 1, channels.size(1)})).reshape({n, -1});
 }
 
 // Conv output [B, C, T, 1] -> the window stage's [B, T, C].
