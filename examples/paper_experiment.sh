@@ -173,6 +173,8 @@ done
       "$out/logs/$name.csv"
   done
   echo
+  # evaluate's CSV: condition, au, predictor, clips, frames, mae, rmse, pearson, ccc,
+  # mae/rmse/pearson/ccc per-clip means, velocity_rmse, jitter_predicted, jitter_truth.
   echo "Per-AU validation metrics on the 0-5 scale (best checkpoint of each network; r and CCC:"
   echo "per-clip mean / pooled; jitter = mean |second difference|; OpenFace's own jitter in the last column):"
   echo
@@ -182,14 +184,14 @@ done
     for name in "${networks[@]}"; do
       awk -F, -v au="$au" -v name="$name" '
         function f(v) { return v == "" ? "-" : sprintf("%.3f", v) }
-        $1 == au && $2 == "model" {
-          printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", au, name, f($5), f($6), f($11), f($7), f($12), f($8), f($13), f($14), f($15) }' \
+        $1 == "clean" && $2 == au && $3 == "model" {
+          printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", au, name, f($6), f($7), f($12), f($8), f($13), f($9), f($14), f($15), f($16) }' \
         "$out/eval/$name.csv"
     done
     awk -F, -v au="$au" '
       function f(v) { return v == "" ? "-" : sprintf("%.3f", v) }
-      $1 == au && $2 == "training mean" {
-        printf "| %s | training mean | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", au, f($5), f($6), f($11), f($7), f($12), f($8), f($13), f($14), f($15) }' \
+      $1 == "clean" && $2 == au && $3 == "training mean" {
+        printf "| %s | training mean | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", au, f($6), f($7), f($12), f($8), f($13), f($9), f($14), f($15), f($16) }' \
       "$out/eval/cnn-520.csv"
   done
   echo
