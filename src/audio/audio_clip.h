@@ -7,14 +7,22 @@
 
 namespace voiceface {
 
-struct AudioClip {
-  std::string source;          // the file it came from, for messages
-  int sample_rate = 0;         // Hz, as in the file
-  int channels = 0;            // as in the file
+// What audio is besides its samples: where it came from and its format. An AudioClip
+// holds its samples too; an AudioInfo (audio/audio_source.h) only counts them.
+struct AudioFormat {
+  std::string source;    // the file it came from, for messages
+  int sample_rate = 0;   // Hz, as in the file
+  int channels = 0;      // as in the file
+
+  // How long `frames` frames last at this rate.
+  double seconds(std::int64_t frames) const { return sample_rate > 0 ? static_cast<double>(frames) / sample_rate : 0.0; }
+};
+
+struct AudioClip : AudioFormat {
   std::vector<float> samples;  // interleaved, frames * channels, nominally in [-1, 1]
 
   std::int64_t frames() const { return channels > 0 ? static_cast<std::int64_t>(samples.size()) / channels : 0; }
-  double duration_seconds() const { return sample_rate > 0 ? static_cast<double>(frames()) / sample_rate : 0.0; }
+  double duration_seconds() const { return seconds(frames()); }
 };
 
 // The signal the model listens to: mono, 16 kHz, float.

@@ -39,7 +39,8 @@
 //    13 hours for a 1-second file);
 //  - 1 to kMaxChannels channels (libsndfile's own limit);
 //  - at most kMaxSamples samples in all channels together: 4 GiB as float, 6.2 hours of
-//    48 kHz mono, 3.1 hours of 48 kHz stereo. The clip is held in memory whole.
+//    48 kHz mono, 3.1 hours of 48 kHz stereo. An AudioClip is held in memory whole; an
+//    AudioFile is not, but keeps the same limit so that both accept the same files.
 //  A header's claimed length is only a hint: "10 hours" on a 1-second file reads the
 //  1 second, and reserves at most 64 MiB on its word.
 //
@@ -55,13 +56,33 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 
 #include "audio/audio_clip.h"
+#include "audio/audio_source.h"
 
 namespace voiceface {
 
 // Decodes the whole file. The clip's source is the path as given.
 AudioClip decode_audio(const std::filesystem::path& path);
+
+// An audio file read as a stream (audio/audio_source.h), for inputs too long to hold:
+// memory is one decoded block per open stream (16384 frames for libsndfile's formats,
+// one codec frame for FFmpeg's), not the file. The constructor decodes the whole file
+// once, making every check decode_audio makes (the same InputErrors, before any work
+// starts) and counting its frames; each open() decodes it again from the start, giving
+// exactly the samples decode_audio would hold. A file that no longer decodes to the same
+// format and number of frames (it was replaced meanwhile) is an InputError on the stream.
+class AudioFile final : public AudioSource {
+public:
+  explicit AudioFile(const std::filesystem::path& path);
+  const AudioInfo& info() const override { return info_; }
+  std::unique_ptr<AudioStream> open() const override;
+
+private:
+  std::filesystem::path path_;
+  AudioInfo info_;
+};
 
 inline constexpr int kMinSampleRate = 1000;
 inline constexpr int kMaxSampleRate = 768000;
