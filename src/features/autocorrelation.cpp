@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 
 #include "common/error.h"
@@ -61,16 +62,27 @@ std::vector<double> hann_window(int length) {
   return w;
 }
 
-ActiveSpeech measure_active_speech(const std::vector<float>& samples, const FeatureConfig& config) {
-  config.validate();
+ActiveSpeechMeter::ActiveSpeechMeter(const FeatureConfig& config) : config_(config) { config_.validate(); }
+
+void ActiveSpeechMeter::push(const float* samples, std::size_t count) {
+  const std::size_t skipped = std::min(skip_, count);
+  skip_ -= skipped;
+  pending_.insert(pending_.end(), samples + skipped, samples + count);
+  const auto frame = static_cast<std::size_t>(config_.frame_samples);
+  const auto hop = static_cast<std::size_t>(config_.hop_samples);
+  std::size_t at = 0;
+  for (; at + frame <= pending_.size(); at += hop) energy_.push_back(dc_removed_energy(pending_.data() + at, config_.frame_samples));
+  const std::size_t consumed = std::min(at, pending_.size());
+  skip_ += at - consumed;
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(consumed));
+}
+
+ActiveSpeech ActiveSpeechMeter::finish() {
   ActiveSpeech speech;
-  const std::int64_t count = whole_frames(samples.size(), config);
+  const std::vector<double>& energy = energy_;
+  const auto count = static_cast<std::int64_t>(energy.size());
   speech.active.assign(static_cast<std::size_t>(count), 0);
   if (count == 0) return speech;
-  std::vector<double> energy(static_cast<std::size_t>(count));
-  for (std::int64_t i = 0; i < count; ++i)
-    energy[static_cast<std::size_t>(i)] =
-        dc_removed_energy(samples.data() + i * config.hop_samples, config.frame_samples);
 
   std::vector<double> sorted = energy;
   const auto k = static_cast<std::size_t>(kReferencePercentile * static_cast<double>(count - 1));
@@ -93,6 +105,12 @@ ActiveSpeech measure_active_speech(const std::vector<float>& samples, const Feat
   return speech;
 }
 
+ActiveSpeech measure_active_speech(const std::vector<float>& samples, const FeatureConfig& config) {
+  ActiveSpeechMeter meter(config);
+  meter.push(samples.data(), samples.size());
+  return meter.finish();
+}
+
 double active_speech_power(const std::vector<float>& samples, const FeatureConfig& config) {
   return measure_active_speech(samples, config).power;
 }
@@ -108,45 +126,117 @@ double volume_normalization_gain(const std::vector<float>& samples, const Featur
   return gain_for_power(active_speech_power(samples, config));
 }
 
+// One feature row from one frame's samples: the per-frame work of autocorrelation_frames
+// and FeatureStream alike.
+class FeatureStream::RowMaker {
+public:
+  RowMaker(const FeatureConfig& config, double gain)
+      : length_(config.frame_samples),
+        lags_(config.coefficients),
+        gain_(gain),
+        window_(hann_window(config.frame_samples)),
+        y_(static_cast<std::size_t>(config.frame_samples)),
+        r_(static_cast<std::size_t>(config.coefficients)) {
+    double window_power = 0.0;
+    for (const double w : window_) window_power += w * w;
+    // r0 of a frame whose RMS is the target level.
+    reference_energy_ = kTargetRms * kTargetRms * window_power;
+    floor_ = kEnergyFloor * reference_energy_;
+  }
+
+  // The row (K values) of the frame whose frame_samples samples start at x.
+  void make(const float* x, float* row) {
+    double mean = 0.0;
+    for (int n = 0; n < length_; ++n) mean += x[n];
+    mean /= length_;
+    for (int n = 0; n < length_; ++n)
+      y_[static_cast<std::size_t>(n)] = gain_ * (x[n] - mean) * window_[static_cast<std::size_t>(n)];
+    for (int k = 0; k < lags_; ++k) {
+      double acc = 0.0;
+      for (int n = 0; n + k < length_; ++n) acc += y_[static_cast<std::size_t>(n)] * y_[static_cast<std::size_t>(n + k)];
+      r_[static_cast<std::size_t>(k)] = acc;
+    }
+    row[0] = static_cast<float>(std::max(0.0, 1.0 + std::log10(r_[0] / reference_energy_ + kEnergyFloor) / 5.0));
+    for (int k = 1; k < lags_; ++k) row[k] = static_cast<float>(r_[static_cast<std::size_t>(k)] / (r_[0] + floor_));
+  }
+
+private:
+  int length_, lags_;
+  double gain_;
+  std::vector<double> window_;
+  double reference_energy_ = 0.0, floor_ = 0.0;
+  std::vector<double> y_, r_;
+};
+
 AutocorrelationFrames autocorrelation_frames(const AnalysisSignal& signal, const FeatureConfig& config) {
   config.validate();
   AutocorrelationFrames out;
   out.config = config;
   out.count = whole_frames(signal.samples.size(), config);
-  const int length = config.frame_samples;
   const int lags = config.coefficients;
   out.values.assign(static_cast<std::size_t>(out.count * lags), 0.0f);
   if (out.count == 0) return out;
 
   ActiveSpeech speech = measure_active_speech(signal.samples, config);
   out.active = std::move(speech.active);
-  const double gain = gain_for_power(speech.power);
-  const std::vector<double> window = hann_window(length);
-  double window_power = 0.0;
-  for (const double w : window) window_power += w * w;
-  // r0 of a frame whose RMS is the target level.
-  const double reference_energy = kTargetRms * kTargetRms * window_power;
-  const double floor = kEnergyFloor * reference_energy;
-
-  std::vector<double> y(static_cast<std::size_t>(length));
-  std::vector<double> r(static_cast<std::size_t>(lags));
-  for (std::int64_t i = 0; i < out.count; ++i) {
-    const float* x = signal.samples.data() + i * config.hop_samples;
-    double mean = 0.0;
-    for (int n = 0; n < length; ++n) mean += x[n];
-    mean /= length;
-    for (int n = 0; n < length; ++n)
-      y[static_cast<std::size_t>(n)] = gain * (x[n] - mean) * window[static_cast<std::size_t>(n)];
-    for (int k = 0; k < lags; ++k) {
-      double acc = 0.0;
-      for (int n = 0; n + k < length; ++n) acc += y[static_cast<std::size_t>(n)] * y[static_cast<std::size_t>(n + k)];
-      r[static_cast<std::size_t>(k)] = acc;
-    }
-    float* row = out.values.data() + i * lags;
-    row[0] = static_cast<float>(std::max(0.0, 1.0 + std::log10(r[0] / reference_energy + kEnergyFloor) / 5.0));
-    for (int k = 1; k < lags; ++k) row[k] = static_cast<float>(r[static_cast<std::size_t>(k)] / (r[0] + floor));
-  }
+  FeatureStream::RowMaker rows(config, gain_for_power(speech.power));
+  for (std::int64_t i = 0; i < out.count; ++i)
+    rows.make(signal.samples.data() + i * config.hop_samples, out.values.data() + i * lags);
   return out;
+}
+
+FeatureStream::FeatureStream(const FeatureConfig& config, std::int64_t samples, double active_speech_power,
+                             MoreSamples more)
+    : config_(config), more_(std::move(more)) {
+  config_.validate();
+  count_ = whole_frames(static_cast<std::size_t>(std::max<std::int64_t>(samples, 0)), config_);
+  rows_ = std::make_unique<RowMaker>(config_, gain_for_power(active_speech_power));
+}
+
+FeatureStream::~FeatureStream() = default;
+
+void FeatureStream::forget_before(std::int64_t sample) {
+  keep_from_ = std::max(keep_from_, sample);
+  const auto drop = std::min<std::int64_t>(keep_from_ - base_, static_cast<std::int64_t>(samples_.size()));
+  if (drop <= 0) return;
+  samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(drop));
+  base_ += drop;
+}
+
+void FeatureStream::load_until(std::int64_t end) {
+  while (base_ + static_cast<std::int64_t>(samples_.size()) < end) {
+    if (!more_(samples_))
+      throw std::runtime_error("the analysis signal ended after " +
+                               std::to_string(base_ + static_cast<std::int64_t>(samples_.size())) +
+                               " samples, before the " + std::to_string(end) + " its features need");
+    forget_before(keep_from_);  // samples that arrived for rows already passed
+  }
+}
+
+void FeatureStream::copy_rows(std::int64_t first, std::int64_t n, float* dst) {
+  if (asked_ && first < last_first_)
+    throw std::logic_error("FeatureStream: rows from " + std::to_string(first) + " asked for after rows from " +
+                           std::to_string(last_first_) + " (they are read in increasing order)");
+  asked_ = true;
+  last_first_ = first;
+  const int lags = config_.coefficients;
+  std::fill(dst, dst + n * lags, 0.0f);
+  const std::int64_t from = std::clamp<std::int64_t>(first, 0, count_);
+  const std::int64_t to = std::clamp<std::int64_t>(first + n, 0, count_);
+  forget_before(from * config_.hop_samples);
+  if (to <= from) return;
+  load_until((to - 1) * config_.hop_samples + config_.frame_samples);
+  for (std::int64_t i = from; i < to; ++i)
+    rows_->make(samples_.data() + (i * config_.hop_samples - base_), dst + (i - first) * lags);
+}
+
+void StoredRows::copy_rows(std::int64_t first, std::int64_t n, float* dst) {
+  const int lags = frames_.config.coefficients;
+  const auto row_bytes = static_cast<std::size_t>(lags) * sizeof(float);
+  std::memset(dst, 0, static_cast<std::size_t>(n) * row_bytes);
+  const std::int64_t from = std::clamp<std::int64_t>(first, 0, frames_.count);
+  const std::int64_t to = std::clamp<std::int64_t>(first + n, 0, frames_.count);
+  if (to > from) std::memcpy(dst + (from - first) * lags, frames_.row(from), static_cast<std::size_t>(to - from) * row_bytes);
 }
 
 std::int64_t window_start(double t_seconds, const FeatureConfig& config) {
@@ -158,14 +248,7 @@ std::int64_t window_start(double t_seconds, const FeatureConfig& config) {
 }
 
 void copy_window(const AutocorrelationFrames& frames, std::int64_t start, float* dst) {
-  const int lags = frames.config.coefficients;
-  const std::int64_t rows = frames.config.window_frames();
-  const std::int64_t first = std::clamp<std::int64_t>(start, 0, frames.count);
-  const std::int64_t last = std::clamp<std::int64_t>(start + rows, 0, frames.count);
-  const auto row_bytes = static_cast<std::size_t>(lags) * sizeof(float);
-  std::memset(dst, 0, static_cast<std::size_t>(rows) * row_bytes);
-  if (last > first)
-    std::memcpy(dst + (first - start) * lags, frames.row(first), static_cast<std::size_t>(last - first) * row_bytes);
+  StoredRows(frames).copy_rows(start, frames.config.window_frames(), dst);
 }
 
 }  // namespace voiceface::features

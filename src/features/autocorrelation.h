@@ -23,6 +23,8 @@
 // So an all-zero feature row is exactly what silence gives, and zero-padding a window
 // past the file's ends (copy_window) is the same as padding the audio with silence.
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <vector>
 
 #include "audio/audio_clip.h"
@@ -95,5 +97,91 @@ std::int64_t window_start(double t_seconds, const FeatureConfig& config);
 // Copies window_frames() rows starting at frame `start` into dst (window_frames x K,
 // row-major); rows before frame 0 or at/after frames.count are zeros (silence).
 void copy_window(const AutocorrelationFrames& frames, std::int64_t start, float* dst);
+
+// ---- the same features for a signal too long to hold ----
+// An hour of audio is 450,000 feature rows (55 MB) and 58 million analysis samples
+// (230 MB). The predictor needs neither whole: it reads rows in increasing order, a chunk
+// at a time. So the loudness measure runs over the signal as it streams past
+// (ActiveSpeechMeter), and a second pass computes the rows as they are asked for
+// (FeatureStream), from a few blocks of samples. Both give exactly what
+// measure_active_speech and autocorrelation_frames give for the signal held whole.
+
+// Where the predictor reads feature rows from: a table computed once
+// (AutocorrelationFrames, through StoredRows), or rows computed on demand (FeatureStream).
+class FeatureRows {
+public:
+  virtual ~FeatureRows() = default;
+  virtual const FeatureConfig& config() const = 0;
+  // The rows there are: whole frames of the signal.
+  virtual std::int64_t count() const = 0;
+  // Copies rows [first, first + n) into dst (n x K, row-major); rows before 0 or at/after
+  // count() are zeros (silence). A FeatureStream forgets the rows before each call's
+  // `first`: asking for an earlier one afterwards is a std::logic_error.
+  virtual void copy_rows(std::int64_t first, std::int64_t n, float* dst) = 0;
+};
+
+// The rows of a table in memory, which must outlive this; in any order.
+class StoredRows final : public FeatureRows {
+public:
+  explicit StoredRows(const AutocorrelationFrames& frames) : frames_(frames) {}
+  const FeatureConfig& config() const override { return frames_.config; }
+  std::int64_t count() const override { return frames_.count; }
+  void copy_rows(std::int64_t first, std::int64_t n, float* dst) override;
+
+private:
+  const AutocorrelationFrames& frames_;
+};
+
+// measure_active_speech over a signal given in consecutive pieces (any sizes).
+class ActiveSpeechMeter {
+public:
+  explicit ActiveSpeechMeter(const FeatureConfig& config);
+  void push(const float* samples, std::size_t count);
+  // After the last piece: what measure_active_speech gives for the whole signal.
+  ActiveSpeech finish();
+
+private:
+  FeatureConfig config_;
+  std::vector<float> pending_;  // samples from the start of the next frame on
+  std::size_t skip_ = 0;        // samples still to drop before the next frame (hop > frame)
+  std::vector<double> energy_;  // per frame so far (8 bytes per 8 ms: 3.6 MB an hour)
+};
+
+// autocorrelation_frames' rows of a signal of `samples` samples, computed when asked for.
+// `more` appends the signal's next samples (any number, possibly none) to its argument
+// and returns false once it has given them all; `active_speech_power` is the signal's
+// (ActiveSpeechMeter over a first pass), which sets the volume gain. It keeps only the
+// samples from the last request's first row on.
+class FeatureStream final : public FeatureRows {
+public:
+  using MoreSamples = std::function<bool(std::vector<float>&)>;
+  FeatureStream(const FeatureConfig& config, std::int64_t samples, double active_speech_power, MoreSamples more);
+  ~FeatureStream() override;
+  FeatureStream(const FeatureStream&) = delete;
+  FeatureStream& operator=(const FeatureStream&) = delete;
+
+  const FeatureConfig& config() const override { return config_; }
+  std::int64_t count() const override { return count_; }
+  void copy_rows(std::int64_t first, std::int64_t n, float* dst) override;
+
+  // The per-frame work, shared with autocorrelation_frames (autocorrelation.cpp).
+  class RowMaker;
+
+private:
+  // Forgets the samples before `sample`.
+  void forget_before(std::int64_t sample);
+  // Reads until the samples before `end` are held.
+  void load_until(std::int64_t end);
+
+  FeatureConfig config_;
+  std::int64_t count_ = 0;
+  MoreSamples more_;
+  std::unique_ptr<RowMaker> rows_;
+  std::vector<float> samples_;  // the signal from sample base_ on
+  std::int64_t base_ = 0;
+  std::int64_t keep_from_ = 0;  // samples before this are not needed again
+  std::int64_t last_first_ = 0;
+  bool asked_ = false;
+};
 
 }  // namespace voiceface::features
