@@ -37,21 +37,16 @@ void set_threads(int threads) {
 }
 
 // Feature rows [first, first + count) as a tensor, zero rows (silence) outside the file.
-torch::Tensor feature_rows(const features::AutocorrelationFrames& features, std::int64_t first, std::int64_t count) {
-  const int k = features.config.coefficients;
-  torch::Tensor rows = torch::zeros({count, k});
-  const std::int64_t from = std::clamp<std::int64_t>(first, 0, features.count);
-  const std::int64_t to = std::clamp<std::int64_t>(first + count, 0, features.count);
-  if (to > from)
-    std::memcpy(rows.data_ptr<float>() + (from - first) * k, features.row(from),
-                static_cast<std::size_t>((to - from) * k) * sizeof(float));
+torch::Tensor feature_rows(features::FeatureRows& features, std::int64_t first, std::int64_t count) {
+  torch::Tensor rows = torch::empty({count, features.config().coefficients});
+  features.copy_rows(first, count, rows.data_ptr<float>());
   return rows;
 }
 
 // Window networks: windows centred on each output frame, `batch` at a time.
-std::vector<float> predict_windows(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
-                                   FrameRate fps, std::int64_t frames, int batch_size, ProgressSink& progress) {
-  features::FeatureConfig config = features.config;
+std::vector<float> predict_windows(AuNetworkImpl& network, features::FeatureRows& features, FrameRate fps,
+                                   std::int64_t frames, int batch_size, ProgressSink& progress) {
+  features::FeatureConfig config = features.config();
   config.window_ms = network.spec().features.window_ms;
   const std::int64_t window = config.window_frames();
   const auto aus = static_cast<std::size_t>(network.au_count());
@@ -87,12 +82,13 @@ std::vector<float> predict_windows(AuNetworkImpl& network, const features::Autoc
 // chunks costs little more than for one.
 constexpr std::size_t kSequenceChunksPerBatch = 16;
 
-std::vector<float> predict_sequence(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
-                                    FrameRate fps, std::int64_t frames, ProgressSink& progress) {
+std::vector<float> predict_sequence(AuNetworkImpl& network, features::FeatureRows& features, FrameRate fps,
+                                    std::int64_t frames, ProgressSink& progress) {
   const std::int64_t margin = kSequenceMarginFrames;
-  const std::int64_t begin = -margin, end = features.count + margin;
+  const std::int64_t count = features.count();
+  const std::int64_t begin = -margin, end = count + margin;
   const auto aus = static_cast<std::size_t>(network.au_count());
-  const int coefficients = features.config.coefficients;
+  const int coefficients = features.config().coefficients;
   struct Chunk {
     std::int64_t core, core_end, from, to;  // audio frames: the core it fills, the rows it reads
   };
@@ -112,7 +108,8 @@ std::vector<float> predict_sequence(AuNetworkImpl& network, const features::Auto
     const auto batch = static_cast<std::int64_t>(last - first);
     torch::Tensor rows = torch::empty({batch * length, coefficients});
     for (std::int64_t b = 0; b < batch; ++b)
-      rows.narrow(0, b * length, length).copy_(feature_rows(features, chunks[first + static_cast<std::size_t>(b)].from, length));
+      features.copy_rows(chunks[first + static_cast<std::size_t>(b)].from, length,
+                         rows.data_ptr<float>() + b * length * coefficients);
     const torch::Tensor per_frame = network.frame_stage(rows);
     const torch::Tensor out =
         network.sequence_stage(per_frame.view({batch, length, per_frame.size(1)})).contiguous();  // [B, L, n]
@@ -124,13 +121,13 @@ std::vector<float> predict_sequence(AuNetworkImpl& network, const features::Auto
     }
     // Progress in output frames: those whose time lies before the last chunk's end.
     const double done_seconds =
-        static_cast<double>(chunks[last - 1].core_end * features.config.hop_samples) / AnalysisSignal::kSampleRate;
+        static_cast<double>(chunks[last - 1].core_end * features.config().hop_samples) / AnalysisSignal::kSampleRate;
     progress.advance(static_cast<long>(std::min<std::int64_t>(frames, fps.frames_covering(std::max(0.0, done_seconds)))));
     first = last;
   }
   std::vector<float> values(static_cast<std::size_t>(frames) * aus);
   for (std::int64_t n = 0; n < frames; ++n) {
-    const SequencePosition at = sequence_position(fps.time_of(n), features.config, features.count);
+    const SequencePosition at = sequence_position(fps.time_of(n), features.config(), count);
     const float* a = per_audio_frame.data() + static_cast<std::size_t>(at.frame - begin) * aus;
     const float* b = per_audio_frame.data() + static_cast<std::size_t>(at.next_frame - begin) * aus;
     for (std::size_t k = 0; k < aus; ++k)
@@ -154,11 +151,12 @@ SequencePosition sequence_position(double t_seconds, const features::FeatureConf
   return at;
 }
 
-std::vector<float> predict_normalized(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
-                                      FrameRate fps, std::int64_t frames, int batch, ProgressSink& progress) {
+std::vector<float> predict_normalized(AuNetworkImpl& network, features::FeatureRows& features, FrameRate fps,
+                                      std::int64_t frames, int batch, ProgressSink& progress) {
   const features::FeatureConfig& want = network.spec().features;
-  if (features.config.frame_samples != want.frame_samples || features.config.hop_samples != want.hop_samples ||
-      features.config.coefficients != want.coefficients)
+  const features::FeatureConfig& have = features.config();
+  if (have.frame_samples != want.frame_samples || have.hop_samples != want.hop_samples ||
+      have.coefficients != want.coefficients)
     throw UsageError("the features were computed with a different configuration than the model's");
   if (batch <= 0) throw UsageError("the prediction batch must be positive");
   torch::NoGradGuard no_grad;
@@ -170,14 +168,23 @@ std::vector<float> predict_normalized(AuNetworkImpl& network, const features::Au
   return values;
 }
 
-AuTrack predict_track(const Model& model, const features::AutocorrelationFrames& features, std::int64_t frames,
-                      const PredictOptions& options, ProgressSink& progress) {
+std::vector<float> predict_normalized(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
+                                      FrameRate fps, std::int64_t frames, int batch, ProgressSink& progress) {
+  features::StoredRows rows(features);
+  return predict_normalized(network, rows, fps, frames, batch, progress);
+}
+
+namespace {
+
+// The track from feature rows: the network's outputs de-normalized and clamped, the mouth
+// at rest where `active` says nobody speaks.
+AuTrack predict_from_rows(const Model& model, features::FeatureRows& rows, const std::vector<std::uint8_t>& active,
+                          std::int64_t frames, const PredictOptions& options, ProgressSink& progress) {
   if (!model.network) throw UsageError("the model has no network");
-  if (features.config != model.spec.features)
+  if (rows.config() != model.spec.features)
     throw UsageError("the features were computed with a different configuration than the model's");
   set_threads(options.threads);
-  const std::vector<float> values =
-      predict_normalized(*model.network, features, options.fps, frames, options.batch, progress);
+  const std::vector<float> values = predict_normalized(*model.network, rows, options.fps, frames, options.batch, progress);
   const std::size_t aus = model.spec.aus.size();
   AuTrack track(options.fps, model.spec.aus, frames);
   for (std::int64_t n = 0; n < frames; ++n) {
@@ -186,17 +193,39 @@ AuTrack predict_track(const Model& model, const features::AutocorrelationFrames&
       track.set_value(n, a, std::isfinite(v) ? std::clamp(v, 0.0f, 5.0f) : 0.0f);
     }
   }
-  if (options.rest_in_pauses) rest_mouth_in_pauses(track, features);
+  if (options.rest_in_pauses) rest_mouth_in_pauses(track, active, rows.config(), rows.count());
   return track;
 }
 
+// An AnalysisStream whose std::invalid_argument (a source without a rate or channels) is
+// the input's fault.
+AnalysisStream open_analysis(const AudioSource& audio) {
+  try {
+    return AnalysisStream(audio);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(file_message(audio.info().source, e.what()));
+  }
+}
+
+}  // namespace
+
+AuTrack predict_track(const Model& model, const features::AutocorrelationFrames& features, std::int64_t frames,
+                      const PredictOptions& options, ProgressSink& progress) {
+  features::StoredRows rows(features);
+  return predict_from_rows(model, rows, features.active, frames, options, progress);
+}
+
 void rest_mouth_in_pauses(AuTrack& track, const features::AutocorrelationFrames& features) {
-  if (features.active.empty() || static_cast<std::int64_t>(features.active.size()) != features.count) return;
+  rest_mouth_in_pauses(track, features.active, features.config, features.count);
+}
+
+void rest_mouth_in_pauses(AuTrack& track, const std::vector<std::uint8_t>& active, const features::FeatureConfig& config,
+                          std::int64_t count) {
+  if (active.empty() || static_cast<std::int64_t>(active.size()) != count) return;
   std::vector<std::size_t> mouth;
   for (const char* au : {"AU25", "AU26", "AU27"})
     if (const auto index = track.index_of(au)) mouth.push_back(*index);
   if (mouth.empty()) return;
-  const features::FeatureConfig& config = features.config;
   const double rate = AnalysisSignal::kSampleRate;
   // The audio frames wholly inside the output frame's period [t - T/2, t + T/2]: frame i
   // spans samples [i hop, i hop + frame).
@@ -206,10 +235,10 @@ void rest_mouth_in_pauses(AuTrack& track, const features::AutocorrelationFrames&
     const std::int64_t from =
         std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((t - half_period) * rate / config.hop_samples)));
     const std::int64_t to = std::min<std::int64_t>(
-        features.count,
+        count,
         static_cast<std::int64_t>(std::floor(((t + half_period) * rate - config.frame_samples) / config.hop_samples)) + 1);
     bool pause = true;  // past the file's ends there is no sound
-    for (std::int64_t i = from; i < to && pause; ++i) pause = features.active[static_cast<std::size_t>(i)] == 0;
+    for (std::int64_t i = from; i < to && pause; ++i) pause = active[static_cast<std::size_t>(i)] == 0;
     if (!pause) continue;
     float opening = 0.0f;
     for (const std::size_t a : mouth) opening += track.value(n, a);
@@ -219,16 +248,30 @@ void rest_mouth_in_pauses(AuTrack& track, const features::AutocorrelationFrames&
   }
 }
 
+AuTrack predict_track(const Model& model, const AudioSource& audio, const PredictOptions& options,
+                      ProgressSink& progress) {
+  const features::FeatureConfig& config = model.spec.features;
+  // First pass: the loudness of the active speech, which sets the volume gain of every
+  // feature row, and which frames are speech.
+  AnalysisStream measured = open_analysis(audio);
+  const std::int64_t samples = measured.size();
+  features::ActiveSpeechMeter meter(config);
+  std::vector<float> block;
+  while (measured.next(block)) {
+    meter.push(block.data(), block.size());
+    block.clear();
+  }
+  const features::ActiveSpeech speech = meter.finish();
+  // Second pass: the features, computed as the network reads them.
+  AnalysisStream signal = open_analysis(audio);
+  features::FeatureStream rows(config, samples, speech.power, [&](std::vector<float>& more) { return signal.next(more); });
+  return predict_from_rows(model, rows, speech.active, options.fps.frames_covering(audio.info().duration_seconds()),
+                           options, progress);
+}
+
 AuTrack predict_track(const Model& model, const AudioClip& clip, const PredictOptions& options,
                       ProgressSink& progress) {
-  AnalysisSignal signal;
-  try {
-    signal = to_analysis(clip);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(file_message(clip.source, e.what()));
-  }
-  const features::AutocorrelationFrames features = features::autocorrelation_frames(signal, model.spec.features);
-  return predict_track(model, features, options.fps.frames_covering(clip.duration_seconds()), options, progress);
+  return predict_track(model, ClipSource(clip), options, progress);
 }
 
 }  // namespace voiceface::model

@@ -1,5 +1,5 @@
 #pragma once
-// Predictor: a whole audio file -> an AuTrack, one frame per video frame.
+// Predictor: an audio file -> an AuTrack, one frame per video frame.
 //
 // Frame n of the track is at time n / fps. The autocorrelation features and the network's
 // frame stage are computed once per audio frame. A window network's input for frame n is
@@ -11,10 +11,19 @@
 // interpolated between the outputs of the two audio frames nearest its time. All under
 // torch::NoGradGuard with the network in eval mode. Outputs are de-normalized with the
 // model's target statistics and clamped to 0-5.
+//
+// From an AudioSource (a file too long to hold) the predictor reads the sound twice and
+// never holds it, its analysis signal or its features whole: a first pass measures the
+// active-speech level (features::ActiveSpeechMeter), a second computes the feature rows as
+// the network asks for them (features::FeatureStream). The track is the one the features
+// of the whole signal give (autocorrelation_frames), value for value. What stays whole is
+// small: per audio frame one active-speech flag and the network's outputs, per video
+// frame the track.
 #include <cstdint>
 #include <vector>
 
 #include "audio/audio_clip.h"
+#include "audio/audio_source.h"
 #include "common/frame_rate.h"
 #include "common/progress.h"
 #include "features/autocorrelation.h"
@@ -46,6 +55,9 @@ struct PredictOptions {
 // speech keeps the network's values. Nothing happens where features.active is empty.
 inline constexpr float kRestMouthOpening = 0.5f;
 void rest_mouth_in_pauses(AuTrack& track, const features::AutocorrelationFrames& features);
+// The same from the flags alone (features::ActiveSpeech::active), for `count` audio frames.
+void rest_mouth_in_pauses(AuTrack& track, const std::vector<std::uint8_t>& active, const features::FeatureConfig& config,
+                          std::int64_t count);
 
 // Sequence networks' chunks, in audio frames: 8 s cores, 2 s of context on either side
 // (RAVDESS takes, 3-5 s, are read whole, as in training).
@@ -58,6 +70,10 @@ constexpr std::int64_t kSequenceContextFrames = 250;
 // window_ms is ignored (the network's own is used).
 std::vector<float> predict_normalized(AuNetworkImpl& network, const features::AutocorrelationFrames& features,
                                       FrameRate fps, std::int64_t frames, int batch, ProgressSink& progress);
+// The same from rows read in increasing order (the predictor asks for them so): a table,
+// or a FeatureStream.
+std::vector<float> predict_normalized(AuNetworkImpl& network, features::FeatureRows& features, FrameRate fps,
+                                      std::int64_t frames, int batch, ProgressSink& progress);
 
 // Where a sequence network's output for time t lies: between audio frames `frame` and
 // `next_frame` (in [-kSequenceMarginFrames, count + kSequenceMarginFrames)), `weight` of
@@ -68,7 +84,11 @@ struct SequencePosition {
 };
 SequencePosition sequence_position(double t_seconds, const features::FeatureConfig& config, std::int64_t count);
 
-// frames = fps.frames_covering(clip duration); every frame valid, confidence 1.
+// frames = fps.frames_covering(audio duration); every frame valid, confidence 1. Streams
+// the audio twice (above); InputError for a source without a rate or channels.
+AuTrack predict_track(const Model& model, const AudioSource& audio, const PredictOptions& options,
+                      ProgressSink& progress);
+// The same for a clip in memory.
 AuTrack predict_track(const Model& model, const AudioClip& clip, const PredictOptions& options,
                       ProgressSink& progress);
 

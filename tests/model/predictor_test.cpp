@@ -374,3 +374,54 @@ TEST(Predictor, TheMouthRestsInDigitalSilenceAndNowhereElse) {
 
 }  // namespace
 }  // namespace voiceface::model
+
+namespace voiceface::model {
+namespace {
+
+// The product's path for a file (make, predict): the audio streamed twice, the features
+// computed as the network reads them, never the whole signal held. It must give the track
+// the features of the whole file give. The input is ~25 s of real speech (seven takes
+// joined by sox, with their own pauses) so that a sequence network reads it in several
+// chunks with context, and a window network in many batches; the built-in model is the
+// real thing, a window architecture covers the other reading order.
+TEST(Predictor, StreamedFileGivesTheWholeFileTrack) {
+  ScratchDir dir;
+  const auto takes = voiceface::testing::ravdess_takes();
+  const auto path = dir / "seven-takes.wav";
+  std::vector<std::string> args;
+  for (std::size_t i = 0; i < 7; ++i) args.push_back(takes.at(i * 3).audio.string());
+  args.push_back(path.string());
+  ASSERT_EQ(voiceface::testing::run_program("sox", args).exit_code, 0);
+
+  const AudioFile file(path);
+  const AudioClip clip = decode_audio(path);
+  ASSERT_GT(file.info().duration_seconds(), 20.0);
+  std::vector<std::pair<std::string, Model>> models;
+  models.emplace_back("built-in", load_default_model());
+  models.emplace_back("cnn-bilstm", saved_and_loaded(Architecture::cnn_bilstm, 520, dir));
+  ASSERT_TRUE(models[0].second.network->reads_sequences());
+  NullProgress quiet;
+  for (const auto& [name, m] : models) {
+    PredictOptions options;
+    options.threads = 1;
+    options.fps = FrameRate{30000, 1001};
+    const auto whole_features = features::autocorrelation_frames(to_analysis(clip), m.spec.features);
+    ASSERT_GT(whole_features.count, 3 * kSequenceChunkFrames);
+    const std::int64_t frames = options.fps.frames_covering(clip.duration_seconds());
+    const AuTrack whole = predict_track(m, whole_features, frames, options, quiet);
+    const AuTrack streamed = predict_track(m, file, options, quiet);
+    ASSERT_EQ(streamed.frames(), whole.frames()) << name;
+    ASSERT_EQ(streamed.au_names(), whole.au_names()) << name;
+    double max_diff = 0.0, spread = 0.0;
+    for (std::int64_t n = 0; n < whole.frames(); ++n)
+      for (std::size_t a = 0; a < whole.au_names().size(); ++a) {
+        max_diff = std::max(max_diff, static_cast<double>(std::abs(streamed.value(n, a) - whole.value(n, a))));
+        if (n > 0) spread += std::abs(whole.value(n, a) - whole.value(n - 1, a));
+      }
+    EXPECT_LE(max_diff, 1e-6) << name;
+    EXPECT_GT(spread, 1.0) << name << ": the track moves, so equal tracks say something";
+  }
+}
+
+}  // namespace
+}  // namespace voiceface::model
