@@ -482,7 +482,9 @@ private:
     const OutputOptions outputs = make_outputs(spec, threads_);
     const fs::path& track_file = extra.track;
     // Decoded first, so that an input that is not audio leaves no empty directory behind.
+    // Held whole: the sync report below reads the clip's analysis signal at once.
     const AudioClip audio = decode_audio(item.audio);
+    const ClipSource sound(audio);
     outcome.audio_seconds = audio.duration_seconds();
     ensure_writable_directory(item.output.parent_path(), true);
     std::vector<PlannedOutput> planned = planned_outputs(outputs);
@@ -494,12 +496,12 @@ private:
     if (comparison_.empty()) {
       const fs::path model_file = item.model.empty() ? options_.model : item.model;
       const AuTrack track = apply_expression(
-          !item.track.empty() ? CsvTrackSource("track", item.track).track_for(audio, rate_, frames, progress)
+          !item.track.empty() ? CsvTrackSource("track", item.track).track_for(sound, rate_, frames, progress)
                               : ModelTrackSource(model_label(model_file), model(model_file), threads_)
-                                    .track_for(audio, rate_, frames, progress),
+                                    .track_for(sound, rate_, frames, progress),
           expression_);
       if (!track_file.empty()) write_openface_csv(track, track_file, outputs.overwrite);
-      render_face_video(audio, track, size_, look, outputs, progress);
+      render_face_video(sound, track, size_, look, outputs, progress);
       // The sync report of what the video shows. A model without AU25 and AU26 draws a
       // closed mouth; that is no reason to fail the item, so its columns stay empty.
       if (track.has("AU25") || track.has("AU26"))
@@ -512,18 +514,18 @@ private:
     for (const Compared& source : comparison_) {
       if (source.model) {
         tracks.push_back({source.label, apply_expression(ModelTrackSource(source.label, source.model, threads_)
-                                                             .track_for(audio, rate_, frames, progress),
+                                                             .track_for(sound, rate_, frames, progress),
                                                          expression_)});
       } else {
         if (item.track.empty())
           throw InputError(file_message(item.audio.string(), "--compare " + source.label +
                                                                  "=truth needs the manifest's 'track' column for this row"));
         tracks.push_back({source.label,
-                          apply_expression(CsvTrackSource(source.label, item.track).track_for(audio, rate_, frames, progress),
+                          apply_expression(CsvTrackSource(source.label, item.track).track_for(sound, rate_, frames, progress),
                                            expression_)});
       }
     }
-    render_comparison_video(audio, tracks, size_, look, outputs, progress);
+    render_comparison_video(sound, tracks, size_, look, outputs, progress);
   }
 
   // The record of one item: the make (or render, for a manifest row's track) it amounts to.

@@ -41,7 +41,7 @@ struct TrackWork {
     if (!record.empty()) planned.push_back({record, false});
   }
   // After the main outputs: the exports of `shown` and the record.
-  void finish(const AuTrack& shown, const AudioClip& audio, RunRecord run, Overwrite overwrite) const {
+  void finish(const AuTrack& shown, const AudioInfo& audio, RunRecord run, Overwrite overwrite) const {
     write_exports(shown, expression, exports, {audio.source, audio.duration_seconds()}, overwrite);
     if (record.empty()) return;
     for (const exports::ExportRequest& e : exports) run.exports.push_back(to_string(e.format) + ":" + e.file.string());
@@ -83,12 +83,12 @@ std::string run_render(const RenderOptions& options, ProgressSink& progress) {
   check_outputs(planned, outputs.overwrite);
   check_outputs_are_not_inputs(planned, with(look_files(options.look), {options.audio, options.track}));
 
-  const AudioClip audio = decode_audio(options.audio);
-  const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
+  const AudioFile audio(options.audio);
+  const std::int64_t frames = rate.frames_covering(audio.info().duration_seconds());
   const AuTrack track = apply_expression(CsvTrackSource("track", options.track).track_for(audio, rate, frames, progress),
                                          work.expression);
   render_face_video(audio, track, size, look, outputs, progress);
-  work.finish(track, audio, {"render", options.audio, options.track, {}, options.look, resolved(options.outputs, outputs), {}, {}},
+  work.finish(track, audio.info(), {"render", options.audio, options.track, {}, options.look, resolved(options.outputs, outputs), {}, {}},
               outputs.overwrite);
   return main_output(outputs);
 }
@@ -119,8 +119,8 @@ std::string run_compare(const CompareOptions& options, ProgressSink& progress) {
     sources.push_back(std::make_unique<ModelTrackSource>(label, load_model_or_default(path), options.threads));
   }
 
-  const AudioClip audio = decode_audio(options.audio);
-  const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
+  const AudioFile audio(options.audio);
+  const std::int64_t frames = rate.frames_covering(audio.info().duration_seconds());
   std::vector<render::LabelledTrack> tracks;
   for (const auto& source : sources)
     tracks.push_back({source->label(), apply_expression(source->track_for(audio, rate, frames, progress), expression)});
@@ -140,10 +140,10 @@ std::string run_predict(const PredictOptions& options, ProgressSink& progress, s
   check_outputs(planned, overwrite);
   check_outputs_are_not_inputs(planned, {options.audio, options.model});
   const auto model = load_model_or_default(options.model);
-  const AudioClip audio = decode_audio(options.audio);
+  const AudioFile audio(options.audio);
   const ModelTrackSource source(model_label(options.model), model, options.threads);
   const AuTrack track = apply_expression(
-      source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), progress), work.expression);
+      source.track_for(audio, rate, rate.frames_covering(audio.info().duration_seconds()), progress), work.expression);
   if (to_stdout) {
     write_openface_csv(track, data_out);
     // A full disk or a closed pipe behind stdout must not pass for success: the stream's
@@ -157,7 +157,7 @@ std::string run_predict(const PredictOptions& options, ProgressSink& progress, s
   look.fps = options.fps;
   look.seed = options.seed;
   look.expression = options.expression;
-  work.finish(track, audio, {"predict", options.audio, {}, options.model, look, {}, options.output, {}}, overwrite);
+  work.finish(track, audio.info(), {"predict", options.audio, {}, options.model, look, {}, options.output, {}}, overwrite);
   return to_stdout ? "" : options.output.string();
 }
 
@@ -176,12 +176,12 @@ std::string run_make(const MakeOptions& options, ProgressSink& progress) {
 
   const auto model = load_model_or_default(options.model);
   const ModelTrackSource source(model_label(options.model), model, options.threads);
-  const AudioClip audio = decode_audio(options.input);
+  const AudioFile audio(options.input);
   const AuTrack track = apply_expression(
-      source.track_for(audio, rate, rate.frames_covering(audio.duration_seconds()), progress), work.expression);
+      source.track_for(audio, rate, rate.frames_covering(audio.info().duration_seconds()), progress), work.expression);
   if (!options.save_track.empty()) write_openface_csv(track, options.save_track, outputs.overwrite);
   render_face_video(audio, track, size, look, outputs, progress);
-  work.finish(track, audio,
+  work.finish(track, audio.info(),
               {"make", options.input, {}, options.model, options.look, resolved(options.outputs, outputs), options.save_track, {}},
               outputs.overwrite);
   return main_output(outputs);

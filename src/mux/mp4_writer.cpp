@@ -187,7 +187,10 @@ struct VideoWriter::State {
   std::string path_text;
   VideoSettings video;
   Recipe recipe{};
-  const AudioClip* audio = nullptr;
+  AudioInfo audio;                      // what the source says of itself
+  std::unique_ptr<ClipSource> clip;     // the source, when the writer was given a clip
+  std::unique_ptr<AudioStream> sound;   // the source's frames, read as the video goes by
+  std::vector<float> block;             // the frames handed to the resampler next
 
   FormatContextPtr format;
   PacketPtr packet;
@@ -253,7 +256,7 @@ struct VideoWriter::State {
   // planar float and resampling when the rates differ.
   void fill_fifo(int wanted) {
     while (av_audio_fifo_size(fifo.get()) < wanted && !resampler_drained) {
-      const std::int64_t left = audio->frames() - next_source_frame;
+      const std::int64_t left = audio.frames - next_source_frame;
       const int in_count = static_cast<int>(std::min<std::int64_t>(left, kResampleChunk));
       const int capacity = swr_get_out_samples(resampler.get(), in_count);
       if (capacity < 0) throw std::runtime_error(message("audio resampler failed: " + av_error_text(capacity)));
@@ -265,13 +268,17 @@ struct VideoWriter::State {
         converted[plane].resize(bytes);
         out[plane] = converted[plane].data();
       }
-      const float* source = audio->samples.data() + next_source_frame * audio->channels;
-      if (channels != audio->channels) {  // mixed down: the mean of the channels, as the analysis hears it
+      block.resize(static_cast<std::size_t>(std::max(in_count, 1)) * static_cast<std::size_t>(audio.channels));
+      if (in_count > 0 && sound->read(block.data(), in_count) != in_count)
+        throw InputError(file_message(audio.source, "the audio ended before the " + std::to_string(audio.frames) +
+                                                        " frames its source announced"));
+      const float* source = block.data();
+      if (channels != audio.channels) {  // mixed down: the mean of the channels, as the analysis hears it
         mono.resize(static_cast<std::size_t>(std::max(in_count, 1)));
-        const float scale = 1.0f / static_cast<float>(audio->channels);
+        const float scale = 1.0f / static_cast<float>(audio.channels);
         for (int i = 0; i < in_count; ++i) {
           float sum = 0.0f;
-          for (int ch = 0; ch < audio->channels; ++ch) sum += source[static_cast<std::ptrdiff_t>(i) * audio->channels + ch];
+          for (int ch = 0; ch < audio.channels; ++ch) sum += source[static_cast<std::ptrdiff_t>(i) * audio.channels + ch];
           mono[static_cast<std::size_t>(i)] = sum * scale;
         }
         source = mono.data();
@@ -390,9 +397,9 @@ struct VideoWriter::State {
     audio_codec.reset(avcodec_alloc_context3(codec));
     if (!audio_codec) throw std::bad_alloc();
     AVCodecContext* c = audio_codec.get();
-    const int rate = video.container == Container::mp4    ? aac_rate_for(audio->sample_rate)
+    const int rate = video.container == Container::mp4    ? aac_rate_for(audio.sample_rate)
                      : video.container == Container::webm ? 48000  // Opus's own rate
-                                                           : audio->sample_rate;
+                                                           : audio.sample_rate;
     c->sample_fmt = recipe.sample_format;
     c->sample_rate = rate;
     c->time_base = AVRational{1, rate};
@@ -400,9 +407,9 @@ struct VideoWriter::State {
     // a mapping family of its own (32 were refused, after all the work); a clip with more
     // is mixed down to mono. PCM carries any number.
     constexpr int kOpusMaxChannels = 8;
-    channels = video.container == Container::mp4    ? aac_channels_for(audio->channels)
-               : video.container == Container::webm ? (audio->channels <= kOpusMaxChannels ? audio->channels : 1)
-                                                     : audio->channels;
+    channels = video.container == Container::mp4    ? aac_channels_for(audio.channels)
+               : video.container == Container::webm ? (audio.channels <= kOpusMaxChannels ? audio.channels : 1)
+                                                     : audio.channels;
     av_channel_layout_default(&c->ch_layout, channels);
     // Transparent for speech. AAC caps a channel at 6144 bits per 1024-sample frame, which
     // binds at low rates (48 kbit/s at 8 kHz); PCM has no bitrate to choose.
@@ -412,7 +419,7 @@ struct VideoWriter::State {
     if (format->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
     int ret = avcodec_open2(c, codec, nullptr);
     if (ret < 0)
-      throw InputError(file_message(audio->source, std::string(recipe.audio_name) + " cannot encode " +
+      throw InputError(file_message(audio.source, std::string(recipe.audio_name) + " cannot encode " +
                                                        std::to_string(channels) + " channels at " +
                                                        std::to_string(rate) + " Hz: " + av_error_text(ret)));
     audio_frame_size = c->frame_size > 0 ? c->frame_size : kPcmFrameSamples;
@@ -429,7 +436,7 @@ struct VideoWriter::State {
     av_channel_layout_default(&in_layout, channels);
     SwrContext* swr = nullptr;
     ret = swr_alloc_set_opts2(&swr, &c->ch_layout, recipe.sample_format, rate, &in_layout, AV_SAMPLE_FMT_FLT,
-                              audio->sample_rate, 0, nullptr);
+                              audio.sample_rate, 0, nullptr);
     av_channel_layout_uninit(&in_layout);
     resampler.reset(swr);
     if (ret < 0 || (ret = swr_init(resampler.get())) < 0)
@@ -476,13 +483,23 @@ int VideoWriter::aac_rate_for(int source_rate) {
 }
 
 VideoWriter::VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio)
+    : VideoWriter(path, video, nullptr, std::make_unique<ClipSource>(audio)) {}
+
+VideoWriter::VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioSource& audio)
+    : VideoWriter(path, video, &audio, nullptr) {}
+
+VideoWriter::VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioSource* source,
+                         std::unique_ptr<ClipSource> clip)
     : state_(std::make_unique<State>()) {
   State& s = *state_;
   s.path = path;
   s.path_text = path.string();
   s.video = video;
   s.recipe = recipe_for(video.container);
-  s.audio = &audio;
+  s.clip = std::move(clip);
+  if (!source) source = s.clip.get();
+  s.audio = source->info();
+  const AudioInfo& audio = s.audio;
 
   if (video.width <= 0 || video.height <= 0 || video.width % 2 || video.height % 2)
     throw UsageError("frame size " + std::to_string(video.width) + "x" + std::to_string(video.height) +
@@ -505,7 +522,7 @@ VideoWriter::VideoWriter(const std::filesystem::path& path, const VideoSettings&
     throw UsageError(file_message(audio.source, "audio clip has no sample rate or no channels"));
   // The audio decoders already refuse silent-by-absence files; a video of zero frames
   // is not something any player accepts either.
-  if (audio.frames() == 0) throw InputError(file_message(audio.source, "no audio samples to put in a video"));
+  if (audio.frames == 0) throw InputError(file_message(audio.source, "no audio samples to put in a video"));
 
   silence_libav();
   forget_libav_errors();
@@ -521,6 +538,7 @@ VideoWriter::VideoWriter(const std::filesystem::path& path, const VideoSettings&
 
   s.open_video();
   s.open_audio();
+  s.sound = source->open();
 
   ret = avio_open(&s.format->pb, s.path_text.c_str(), AVIO_FLAG_WRITE);
   if (ret < 0) throw OutputError(s.message("cannot open for writing: " + av_error_text(ret)));

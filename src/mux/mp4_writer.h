@@ -19,6 +19,7 @@
 #include <string>
 
 #include "audio/audio_clip.h"
+#include "audio/audio_source.h"
 #include "common/frame_rate.h"
 #include "common/video_format.h"
 
@@ -49,6 +50,11 @@ public:
   // of its channels, the signal the model hears; so is one with more than Opus's 8 in a
   // WebM. `audio` is read as the frames go by, not copied: it must outlive the writer.
   VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioClip& audio);
+  // The same from any source (audio/audio_source.h): the writer opens one stream of it
+  // and reads it block by block as the frames go by, so an AudioFile is never held whole.
+  // The source must outlive the writer; a stream that ends before the frames its source
+  // announced is an InputError naming the source.
+  VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioSource& audio);
   // Frees everything. Without finish() the file is incomplete (no index): the caller's
   // AtomicOutput removes it.
   ~VideoWriter();
@@ -84,6 +90,9 @@ public:
   static int aac_channels_for(int source_channels);
 
 private:
+  // `source`, or `clip` when it is null (the writer then owns the clip's source).
+  VideoWriter(const std::filesystem::path& path, const VideoSettings& video, const AudioSource* source,
+              std::unique_ptr<ClipSource> clip);
   struct State;
   std::unique_ptr<State> state_;
 };

@@ -189,10 +189,10 @@ std::vector<PlannedOutput> planned_outputs(const OutputOptions& outputs) {
 
 void check_outputs(const OutputOptions& outputs) { check_outputs(planned_outputs(outputs), outputs.overwrite); }
 
-void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, cv::Size size,
+void write_outputs(const AudioSource& audio, FrameRate rate, std::int64_t frames, cv::Size size,
                    const FrameFunction& draw, const OutputOptions& outputs, ProgressSink& progress, bool alpha) {
   if (!outputs.has_any()) throw UsageError("nothing to write");
-  if (frames <= 0) throw InputError(file_message(audio.source, "audio is too short for a single video frame"));
+  if (frames <= 0) throw InputError(file_message(audio.info().source, "audio is too short for a single video frame"));
 
   std::optional<AtomicOutput> video_file;
   std::optional<mux::VideoWriter> video;
@@ -253,7 +253,7 @@ void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, 
   }
 }
 
-void render_face_video(const AudioClip& audio, const AuTrack& track, cv::Size size, const FaceLook& look,
+void render_face_video(const AudioSource& audio, const AuTrack& track, cv::Size size, const FaceLook& look,
                        const OutputOptions& outputs, ProgressSink& progress) {
   if (look.transparent) {
     render::TransparentFaceRenderer renderer(size, look.style, look.gains, look.blink_seed);
@@ -267,7 +267,7 @@ void render_face_video(const AudioClip& audio, const AuTrack& track, cv::Size si
                 [&](std::int64_t n) -> const cv::Mat& { return renderer.render(track, n); }, outputs, progress);
 }
 
-void render_comparison_video(const AudioClip& audio, const std::vector<render::LabelledTrack>& tracks,
+void render_comparison_video(const AudioSource& audio, const std::vector<render::LabelledTrack>& tracks,
                              cv::Size size, const FaceLook& look, const OutputOptions& outputs,
                              ProgressSink& progress) {
   if (tracks.empty()) throw UsageError("nothing to compare");

@@ -13,7 +13,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "audio/audio_clip.h"
+#include "audio/audio_source.h"
 #include "common/atomic_output.h"
 #include "common/frame_rate.h"
 #include "common/progress.h"
@@ -42,12 +42,14 @@ struct OutputOptions {
 std::vector<PlannedOutput> planned_outputs(const OutputOptions& outputs);
 void check_outputs(const OutputOptions& outputs);
 
-// Renders `frames` frames at `rate` with `draw` and writes the requested outputs.
+// Renders `frames` frames at `rate` with `draw` and writes the requested outputs. The
+// video's sound is `audio` (an AudioFile, or a ClipSource for a clip in memory), read as
+// the frames go by.
 // `draw(n)` returns the image for frame n (all the same size, even dimensions for video):
 // BGR (CV_8UC3), or with `alpha` BGRA with straight alpha (CV_8UC4), which needs a
 // format with alpha (UsageError for MP4); the contact sheet shows it over a checkerboard.
 using FrameFunction = std::function<const cv::Mat&(std::int64_t frame)>;
-void write_outputs(const AudioClip& audio, FrameRate rate, std::int64_t frames, cv::Size size,
+void write_outputs(const AudioSource& audio, FrameRate rate, std::int64_t frames, cv::Size size,
                    const FrameFunction& draw, const OutputOptions& outputs, ProgressSink& progress,
                    bool alpha = false);
 
@@ -61,12 +63,12 @@ struct FaceLook {
 };
 
 // One face driven by one track, over the whole audio.
-void render_face_video(const AudioClip& audio, const AuTrack& track, cv::Size size, const FaceLook& look,
+void render_face_video(const AudioSource& audio, const AuTrack& track, cv::Size size, const FaceLook& look,
                        const OutputOptions& outputs, ProgressSink& progress);
 
 // Several labelled tracks side by side over a strip chart of their AU curves (on the
 // style's background: a transparent look is a UsageError).
-void render_comparison_video(const AudioClip& audio, const std::vector<render::LabelledTrack>& tracks,
+void render_comparison_video(const AudioSource& audio, const std::vector<render::LabelledTrack>& tracks,
                              cv::Size size, const FaceLook& look, const OutputOptions& outputs,
                              ProgressSink& progress);
 

@@ -23,7 +23,7 @@ std::string model_label(const std::filesystem::path& path) {
 CsvTrackSource::CsvTrackSource(std::string label, std::filesystem::path path)
     : label_(std::move(label)), path_(std::move(path)) {}
 
-AuTrack CsvTrackSource::track_for(const AudioClip&, FrameRate rate, std::int64_t frames,
+AuTrack CsvTrackSource::track_for(const AudioSource&, FrameRate rate, std::int64_t frames,
                                   ProgressSink& progress) const {
   progress.begin("read track", 1);
   AuTrack track = retime(read_openface_csv(path_), rate, frames);
@@ -35,7 +35,7 @@ AuTrack CsvTrackSource::track_for(const AudioClip&, FrameRate rate, std::int64_t
 ModelTrackSource::ModelTrackSource(std::string label, std::shared_ptr<const model::Model> model, int threads)
     : label_(std::move(label)), model_(std::move(model)), threads_(threads) {}
 
-AuTrack ModelTrackSource::track_for(const AudioClip& audio, FrameRate rate, std::int64_t frames,
+AuTrack ModelTrackSource::track_for(const AudioSource& audio, FrameRate rate, std::int64_t frames,
                                     ProgressSink& progress) const {
   model::PredictOptions options;
   options.fps = rate;

@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "audio/audio_clip.h"
+#include "audio/audio_source.h"
 #include "common/frame_rate.h"
 #include "common/progress.h"
 #include "track/au_track.h"
@@ -33,7 +33,8 @@ public:
   // Caption for this track in comparisons and messages ("OpenFace", "CNN-LSTM").
   virtual const std::string& label() const = 0;
   // The track for `audio` with exactly `frames` frames at `rate`: frame n at time n/rate.
-  virtual AuTrack track_for(const AudioClip& audio, FrameRate rate, std::int64_t frames,
+  // A model streams the audio (model::predict_track): an AudioFile is never held whole.
+  virtual AuTrack track_for(const AudioSource& audio, FrameRate rate, std::int64_t frames,
                             ProgressSink& progress) const = 0;
 };
 
@@ -44,7 +45,7 @@ class CsvTrackSource final : public TrackSource {
 public:
   CsvTrackSource(std::string label, std::filesystem::path path);
   const std::string& label() const override { return label_; }
-  AuTrack track_for(const AudioClip& audio, FrameRate rate, std::int64_t frames,
+  AuTrack track_for(const AudioSource& audio, FrameRate rate, std::int64_t frames,
                     ProgressSink& progress) const override;
 
 private:
@@ -57,7 +58,7 @@ class ModelTrackSource final : public TrackSource {
 public:
   ModelTrackSource(std::string label, std::shared_ptr<const model::Model> model, int threads);
   const std::string& label() const override { return label_; }
-  AuTrack track_for(const AudioClip& audio, FrameRate rate, std::int64_t frames,
+  AuTrack track_for(const AudioSource& audio, FrameRate rate, std::int64_t frames,
                     ProgressSink& progress) const override;
 
 private:

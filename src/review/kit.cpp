@@ -76,7 +76,7 @@ class ClipFaces {
 public:
   ClipFaces(const Clip& clip, const AudioClip& audio, FrameRate rate, std::int64_t frames,
             std::map<fs::path, std::shared_ptr<const model::Model>>& models, int threads)
-      : clip_(clip), audio_(audio), rate_(rate), frames_(frames), models_(models), threads_(threads) {}
+      : clip_(clip), audio_(audio), sound_(audio), rate_(rate), frames_(frames), models_(models), threads_(threads) {}
 
   const AuTrack& track(const SourceSpec& source, ProgressSink& progress) {
     const std::string key = source.key();
@@ -89,13 +89,13 @@ public:
     } else {
       switch (source.kind) {
         case SourceSpec::Kind::truth:
-          made = CsvTrackSource("truth", clip_.track).track_for(audio_, rate_, frames_, progress);
+          made = CsvTrackSource("truth", clip_.track).track_for(sound_, rate_, frames_, progress);
           break;
         case SourceSpec::Kind::tracks:
-          made = CsvTrackSource("tracks", track_in_dir(source, clip_)).track_for(audio_, rate_, frames_, progress);
+          made = CsvTrackSource("tracks", track_in_dir(source, clip_)).track_for(sound_, rate_, frames_, progress);
           break;
         case SourceSpec::Kind::model:
-          made = ModelTrackSource("model", models_.at(source.path), threads_).track_for(audio_, rate_, frames_, progress);
+          made = ModelTrackSource("model", models_.at(source.path), threads_).track_for(sound_, rate_, frames_, progress);
           break;
         case SourceSpec::Kind::loudness: made = loudness_track(audio_, rate_, frames_); break;
         case SourceSpec::Kind::still: made = still_track(rate_, frames_); break;
@@ -108,6 +108,7 @@ public:
 private:
   const Clip& clip_;
   const AudioClip& audio_;
+  const ClipSource sound_;
   FrameRate rate_;
   std::int64_t frames_;
   std::map<fs::path, std::shared_ptr<const model::Model>>& models_;
@@ -207,6 +208,7 @@ BuildSummary run_review_build(const BuildOptions& options, ProgressSink& progres
   for (std::size_t c = 0; c < plan.options.clips.size(); ++c) {
     const Clip& clip = plan.options.clips[c];
     const AudioClip audio = decode_audio(clip.audio);
+    const ClipSource sound(audio);
     clip_seconds[c] = audio.duration_seconds();
     const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
     ClipFaces faces(clip, audio, rate, frames, models, options.threads);
@@ -218,12 +220,12 @@ BuildSummary run_review_build(const BuildOptions& options, ProgressSink& progres
       outputs.overwrite = Overwrite::allow;
       try {
         if (design == Design::acr) {
-          render_face_video(audio, faces.track(*source_of.at(s.condition), *item), tile, look, outputs, *item);
+          render_face_video(sound, faces.track(*source_of.at(s.condition), *item), tile, look, outputs, *item);
         } else {
           const AuTrack& left = faces.track(*source_of.at(s.left), *item);
           const AuTrack& right = faces.track(*source_of.at(s.right), *item);
           PairRenderer pair(tile, look, design == Design::dcr ? "reference" : "");
-          write_outputs(audio, rate, frames, pair.size(),
+          write_outputs(sound, rate, frames, pair.size(),
                         [&](std::int64_t n) -> const cv::Mat& { return pair.render(left, right, n); }, outputs, *item);
         }
       } catch (const InputError&) {

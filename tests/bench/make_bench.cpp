@@ -173,7 +173,7 @@ int main(int argc, char** argv) try {
 
   // Every frame drawn once up front, for the ceiling (1.4 GB at the defaults); this also
   // warms the caches and the model before the first timed run.
-  AuTrack track = source.track_for(audio, rate, frames, quiet);
+  AuTrack track = source.track_for(ClipSource(audio), rate, frames, quiet);
   render::FaceRenderer renderer(size, look.style, look.gains, look.blink_seed);
   std::vector<cv::Mat> drawn(static_cast<std::size_t>(frames));
   for (std::int64_t n = 0; n < frames; ++n) renderer.render(track, n).copyTo(drawn[static_cast<std::size_t>(n)]);
@@ -195,14 +195,14 @@ int main(int argc, char** argv) try {
       const int status = std::system(cli.c_str());
       if (status != 0) throw std::runtime_error(cli + ": failed (status " + std::to_string(status) + ")");
     });
-    r.predict = seconds_of([&] { track = source.track_for(audio, rate, frames, quiet); });
+    r.predict = seconds_of([&] { track = source.track_for(ClipSource(audio), rate, frames, quiet); });
     r.render_fps = static_cast<double>(frames) / seconds_of([&] {
                      for (std::int64_t n = 0; n < frames; ++n) benchmark_keep(renderer.render(track, n));
                    });
     OutputOptions render_outputs = outputs;
     render_outputs.video = ceiling_mp4;
     render_outputs.overwrite = Overwrite::allow;
-    r.render_encode = seconds_of([&] { render_face_video(audio, track, size, look, render_outputs, quiet); });
+    r.render_encode = seconds_of([&] { render_face_video(ClipSource(audio), track, size, look, render_outputs, quiet); });
     print_row(("#" + std::to_string(rep + 1)).c_str(), r);
     rows.push_back(r);
   }

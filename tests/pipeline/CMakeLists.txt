@@ -4,4 +4,5 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
 voiceface_test(pipeline_tests image_io_test.cpp render_job_test.cpp track_source_test.cpp alpha_outputs_test.cpp
+  streamed_video_test.cpp
   LIBS voiceface::pipeline voiceface::model voiceface_mp4_probe opencv_imgcodecs PkgConfig::OIIO)

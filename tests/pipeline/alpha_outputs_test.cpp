@@ -49,7 +49,7 @@ TEST_F(AlphaOutputs, PngFramesAreRgbaWithTheAlphaAsDrawn) {
   outputs.png_dir = dir_ / "frames";
   outputs.contact_sheet = dir_ / "sheet.png";
   outputs.contact_sheet_frames = 2;
-  write_outputs(tone(0.2), FrameRate{30, 1}, 6, kSize, frames(), outputs, progress_, true);
+  write_outputs(ClipSource(tone(0.2)), FrameRate{30, 1}, 6, kSize, frames(), outputs, progress_, true);
   for (std::int64_t n = 0; n < 6; ++n) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(n + 1));
@@ -68,7 +68,7 @@ TEST_F(AlphaOutputs, MovAndWebmKeepTheAlpha) {
     OutputOptions outputs;
     outputs.video = dir_ / ("out" + extension_of(format));
     outputs.video_format = format;
-    write_outputs(tone(0.3), FrameRate{30, 1}, 9, kSize, frames(), outputs, progress_, true);
+    write_outputs(ClipSource(tone(0.3)), FrameRate{30, 1}, 9, kSize, frames(), outputs, progress_, true);
     const testing::Mp4Info info = testing::probe_mp4(*outputs.video);
     EXPECT_TRUE(info.video()->alpha) << to_string(format);
     EXPECT_EQ(info.video()->decoded_frames, 9);
@@ -86,7 +86,7 @@ TEST_F(AlphaOutputs, MovAndWebmKeepTheAlpha) {
 TEST_F(AlphaOutputs, AnMp4CannotCarryAlphaAndNothingIsLeft) {
   OutputOptions outputs;
   outputs.video = dir_ / "out.mp4";
-  EXPECT_THROW(write_outputs(tone(0.2), FrameRate{30, 1}, 6, kSize, frames(), outputs, progress_, true), UsageError);
+  EXPECT_THROW(write_outputs(ClipSource(tone(0.2)), FrameRate{30, 1}, 6, kSize, frames(), outputs, progress_, true), UsageError);
   EXPECT_TRUE(fs::is_empty(dir_.path()));
 }
 
@@ -97,13 +97,13 @@ TEST_F(AlphaOutputs, TheFaceRendersTransparentAndCompareRefuses) {
   look.transparent = true;
   OutputOptions outputs;
   outputs.png_dir = dir_ / "face";
-  render_face_video(tone(0.2), track, {128, 128}, look, outputs, progress_);
+  render_face_video(ClipSource(tone(0.2)), track, {128, 128}, look, outputs, progress_);
   const cv::Mat frame = cv::imread((dir_ / "face" / "frame_000001.png").string(), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(frame.type(), CV_8UC4);
   EXPECT_EQ(frame.at<cv::Vec4b>(0, 0)[3], 0);
   EXPECT_EQ(frame.at<cv::Vec4b>(64, 64)[3], 255);
   outputs.png_dir = dir_ / "compare";
-  EXPECT_THROW(render_comparison_video(tone(0.2), {{"a", track}}, {320, 240}, look, outputs, progress_), UsageError);
+  EXPECT_THROW(render_comparison_video(ClipSource(tone(0.2)), {{"a", track}}, {320, 240}, look, outputs, progress_), UsageError);
   EXPECT_FALSE(fs::exists(dir_ / "compare"));
 }
 

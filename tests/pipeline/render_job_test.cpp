@@ -70,7 +70,7 @@ protected:
 TEST_F(WriteOutputs, WritesEveryRequestedOutputWithProgress) {
   const AudioClip audio = tone(1.0);
   RecordingProgress progress;
-  write_outputs(audio, FrameRate{30, 1}, 30, kSize, grey_frames(), all_outputs(), progress);
+  write_outputs(ClipSource(audio), FrameRate{30, 1}, 30, kSize, grey_frames(), all_outputs(), progress);
   EXPECT_EQ(names_in(dir_.path()), (std::vector<std::string>{"frames", "out.mp4", "sheet.png"}));
 
   EXPECT_EQ(progress.log, (std::vector<std::string>{"begin render+encode 30", "end"}));
@@ -99,7 +99,7 @@ TEST_F(WriteOutputs, WritesEveryRequestedOutputWithProgress) {
 TEST_F(WriteOutputs, AFailureHalfWayLeavesNoOutputAndNoTemporary) {
   const AudioClip audio = tone(1.0);
   NullProgress progress;
-  EXPECT_THROW(write_outputs(audio, FrameRate{30, 1}, 30, kSize, grey_frames(12), all_outputs(), progress),
+  EXPECT_THROW(write_outputs(ClipSource(audio), FrameRate{30, 1}, 30, kSize, grey_frames(12), all_outputs(), progress),
                std::runtime_error);
   EXPECT_TRUE(names_in(dir_.path()).empty()) << ::testing::PrintToString(names_in(dir_.path()));
 }
@@ -113,7 +113,7 @@ TEST_F(WriteOutputs, ADrawingErrorComesOutWithItsTypeAndMessage) {
     throw InputError("style.json: cannot draw frame " + std::to_string(n));
   };
   try {
-    write_outputs(audio, FrameRate{30, 1}, 30, kSize, failing, all_outputs(), progress);
+    write_outputs(ClipSource(audio), FrameRate{30, 1}, 30, kSize, failing, all_outputs(), progress);
     FAIL() << "no exception";
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "style.json: cannot draw frame 0");
@@ -144,7 +144,7 @@ TEST_F(WriteOutputs, AStopOnTheEncodingSideStopsTheDrawingAndLeavesNothing) {
     return grey(n);
   };
   StopAtFrame progress(5);
-  EXPECT_THROW(write_outputs(audio, FrameRate{30, 1}, 300, kSize, counted, all_outputs(), progress), Interrupted);
+  EXPECT_THROW(write_outputs(ClipSource(audio), FrameRate{30, 1}, 300, kSize, counted, all_outputs(), progress), Interrupted);
   // The drawing ran at most a small queue ahead of frame 5, not on to frame 300.
   EXPECT_GE(drawn.load(), 5);
   EXPECT_LE(drawn.load(), 16);
@@ -159,7 +159,7 @@ TEST_F(WriteOutputs, AnExistingFrameDirectoryKeepsTheUsersOtherFiles) {
   outputs.png_dir = dir_ / "frames";
   outputs.overwrite = Overwrite::allow;
   NullProgress progress;
-  write_outputs(tone(0.1), FrameRate{30, 1}, 3, kSize, grey_frames(), outputs, progress);
+  write_outputs(ClipSource(tone(0.1)), FrameRate{30, 1}, 3, kSize, grey_frames(), outputs, progress);
   EXPECT_EQ(names_in(dir_ / "frames"),
             (std::vector<std::string>{"frame_000001.png", "frame_000002.png", "frame_000003.png", "notes.txt"}));
   EXPECT_FALSE(cv::imread((dir_ / "frames" / "frame_000001.png").string()).empty());  // replaced by a real frame
@@ -171,7 +171,7 @@ TEST_F(WriteOutputs, NoFramesIsAnInputErrorNamingTheAudio) {
   outputs.video = dir_ / "out.mp4";
   NullProgress progress;
   try {
-    write_outputs(tone(0.0), FrameRate{30, 1}, 0, kSize, grey_frames(), outputs, progress);
+    write_outputs(ClipSource(tone(0.0)), FrameRate{30, 1}, 0, kSize, grey_frames(), outputs, progress);
     FAIL() << "no exception";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()).rfind("tone: ", 0), 0u) << e.what();

@@ -43,7 +43,7 @@ TEST(CsvTrackSource, RetimesARealTrackToTheOutputRateAndLength) {
   // 20 frames more than the file has: the end is held.
   const std::int64_t frames = original.frames() + 20;
   NullProgress progress;
-  const AuTrack track = source.track_for(AudioClip{}, FrameRate{30, 1}, frames, progress);
+  const AuTrack track = source.track_for(ClipSource(AudioClip{}), FrameRate{30, 1}, frames, progress);
   EXPECT_EQ(track.rate(), (FrameRate{30, 1}));
   ASSERT_EQ(track.frames(), frames);
   EXPECT_EQ(track.au_names(), original.au_names());
@@ -58,7 +58,7 @@ TEST(CsvTrackSource, MissingFileIsAnInputErrorNamingIt) {
   const CsvTrackSource source("x", dir / "none.csv");
   NullProgress progress;
   try {
-    source.track_for(AudioClip{}, FrameRate{30, 1}, 10, progress);
+    source.track_for(ClipSource(AudioClip{}), FrameRate{30, 1}, 10, progress);
     FAIL() << "no exception";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()).rfind((dir / "none.csv").string() + ": ", 0), 0u) << e.what();
