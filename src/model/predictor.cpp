@@ -78,9 +78,11 @@ std::vector<float> predict_windows(AuNetworkImpl& network, features::FeatureRows
 // Sequence networks: outputs for every audio frame of [-margin, count + margin), chunk by
 // chunk, then interpolated at the output frames' times. Chunks of equal length (all but
 // the first and last of a long file) go through the network together, up to
-// kSequenceChunksPerBatch at a time: the LSTM's steps are serial, so one step for 16
-// chunks costs little more than for one.
-constexpr std::size_t kSequenceChunksPerBatch = 16;
+// kSequenceChunksPerBatch at a time: the LSTM's steps are serial, so one step for 4
+// chunks costs little more than for one. The batch is what prediction holds in memory
+// (the LSTM's input projections for all its steps, B x 1500 x 512 floats per layer and
+// direction: 12 MB for 4 chunks, 49 MB for 16); the frame stage runs a chunk at a time.
+constexpr std::size_t kSequenceChunksPerBatch = 4;
 
 std::vector<float> predict_sequence(AuNetworkImpl& network, features::FeatureRows& features, FrameRate fps,
                                     std::int64_t frames, ProgressSink& progress) {
@@ -106,13 +108,13 @@ std::vector<float> predict_sequence(AuNetworkImpl& network, features::FeatureRow
            chunks[last].to - chunks[last].from == length)
       ++last;
     const auto batch = static_cast<std::int64_t>(last - first);
-    torch::Tensor rows = torch::empty({batch * length, coefficients});
-    for (std::int64_t b = 0; b < batch; ++b)
-      features.copy_rows(chunks[first + static_cast<std::size_t>(b)].from, length,
-                         rows.data_ptr<float>() + b * length * coefficients);
-    const torch::Tensor per_frame = network.frame_stage(rows);
-    const torch::Tensor out =
-        network.sequence_stage(per_frame.view({batch, length, per_frame.size(1)})).contiguous();  // [B, L, n]
+    torch::Tensor per_frame = torch::empty({batch, length, network.frame_channels()});
+    torch::Tensor rows = torch::empty({length, coefficients});
+    for (std::int64_t b = 0; b < batch; ++b) {
+      features.copy_rows(chunks[first + static_cast<std::size_t>(b)].from, length, rows.data_ptr<float>());
+      per_frame[b].copy_(network.frame_stage(rows));
+    }
+    const torch::Tensor out = network.sequence_stage(per_frame).contiguous();  // [B, L, n]
     for (std::int64_t b = 0; b < batch; ++b) {
       const Chunk& c = chunks[first + static_cast<std::size_t>(b)];
       std::memcpy(per_audio_frame.data() + static_cast<std::size_t>(c.core - begin) * aus,

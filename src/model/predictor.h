@@ -7,7 +7,7 @@
 // batches. A sequence network (AuNetworkImpl::reads_sequences) reads the whole file with
 // kSequenceMarginFrames of silence before and after, in cores of kSequenceChunkFrames
 // audio frames each read with kSequenceContextFrames of real audio on either side (so an
-// hour of audio costs network memory for a batch of 16 chunks, not for the hour), and frame n's value is
+// hour of audio costs network memory for a batch of 4 chunks, not for the hour), and frame n's value is
 // interpolated between the outputs of the two audio frames nearest its time. All under
 // torch::NoGradGuard with the network in eval mode. Outputs are de-normalized with the
 // model's target statistics and clamped to 0-5.
