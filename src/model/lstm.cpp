@@ -115,8 +115,7 @@ struct LstmLayerFunction : torch::autograd::Function<LstmLayerFunction> {
   }
 };
 
-torch::Tensor parameter(torch::nn::LSTM& lstm, const std::string& name) {
-  const auto params = lstm->named_parameters(false);
+torch::Tensor parameter(const torch::OrderedDict<std::string, torch::Tensor>& params, const std::string& name) {
   const torch::Tensor* found = params.find(name);
   if (found == nullptr) throw std::logic_error("lstm_outputs: the LSTM has no parameter " + name);
   return *found;
@@ -133,7 +132,8 @@ torch::Tensor lstm_outputs(torch::nn::LSTM& lstm, const torch::Tensor& input) {
   const auto& options = lstm->options;
   if (!options.batch_first() || !options.bias() || options.proj_size() != 0)
     throw std::logic_error("lstm_outputs: only batch-first LSTMs with biases and no projection");
-  torch::Tensor sequence = input.transpose(0, 1);  // [T, B, I]
+  const auto params = lstm->named_parameters(false);  // built once, not per lookup
+  torch::Tensor sequence = input.transpose(0, 1);     // [T, B, I]
   for (std::int64_t layer = 0; layer < options.num_layers(); ++layer) {
     if (layer > 0 && options.dropout() > 0 && lstm->is_training())
       sequence = torch::dropout(sequence, options.dropout(), /*train=*/true);
@@ -141,9 +141,9 @@ torch::Tensor lstm_outputs(torch::nn::LSTM& lstm, const torch::Tensor& input) {
     for (const bool reverse : {false, true}) {
       if (reverse && !options.bidirectional()) break;
       const std::string suffix = "_l" + std::to_string(layer) + (reverse ? "_reverse" : "");
-      directions.push_back(lstm_layer(sequence, parameter(lstm, "weight_ih" + suffix),
-                                      parameter(lstm, "weight_hh" + suffix), parameter(lstm, "bias_ih" + suffix),
-                                      parameter(lstm, "bias_hh" + suffix), reverse));
+      directions.push_back(lstm_layer(sequence, parameter(params, "weight_ih" + suffix),
+                                      parameter(params, "weight_hh" + suffix), parameter(params, "bias_ih" + suffix),
+                                      parameter(params, "bias_hh" + suffix), reverse));
     }
     sequence = directions.size() == 1 ? directions[0] : torch::cat(directions, 2);
   }
