@@ -7,6 +7,9 @@
 //   build/tests/bench/train_bench [STEPS [NETWORK]]  (default 12 timed steps a network;
 //                                                    NETWORK: only names containing it)
 //   VOICEFACE_DATA=../shared/data build/tests/bench/train_bench
+//   VOICEFACE_TRAIN_TRACE=DIR ...  also writes DIR/NETWORK.trace.json: every operator of the
+//                                  timed steps (libtorch's profiler; chrome://tracing, or
+//                                  tests/bench/trace_summary.py for the time per operator)
 // Columns: steps/epoch (the data's), s/step (median), s/epoch (= steps x s/step, without
 // validation), GFLOP/step (forward + backward, counted from the layer shapes: see
 // flops_per_step), GFLOP/s achieved, that as a share of sgemm's, and the epoch at sgemm's
@@ -18,12 +21,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <numeric>
 #include <random>
 #include <string>
 #include <vector>
 
 #include <ATen/Parallel.h>
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include "bench_data.h"
@@ -154,7 +159,16 @@ Row bench_network(const Network& net, const train::Dataset& data, const std::vec
 
   std::vector<double> times, flops;
   const int warmup = 2;
+  // The profiler records the timed steps only, and costs a little time per operator: the
+  // seconds of a traced run are not the figures to quote.
+  const char* trace_dir = std::getenv("VOICEFACE_TRAIN_TRACE");
+  std::unique_ptr<torch::autograd::profiler::RecordProfile> trace;
   for (int s = 0; s < warmup + timed_steps; ++s) {
+    if (s == warmup && trace_dir != nullptr) {
+      std::string file = std::string(trace_dir) + "/" + net.name + ".trace.json";
+      std::replace(file.begin() + static_cast<std::ptrdiff_t>(std::string(trace_dir).size()), file.end(), ' ', '-');
+      trace = std::make_unique<torch::autograd::profiler::RecordProfile>(file);
+    }
     const auto b = static_cast<std::size_t>(s) % row.steps_per_epoch;
     const auto start = Clock::now();
     optimizer.zero_grad();
@@ -182,6 +196,7 @@ Row bench_network(const Network& net, const train::Dataset& data, const std::vec
       flops.push_back(3 * forward);
     }
   }
+  trace.reset();  // writes the trace
   row.seconds_per_step = median(times);
   row.gflop_per_step = std::accumulate(flops.begin(), flops.end(), 0.0) / static_cast<double>(flops.size()) / 1e9;
   return row;
