@@ -16,6 +16,92 @@ struct StepOrder {
   std::int64_t operator[](std::int64_t k) const { return reverse ? steps - 1 - k : k; }
 };
 
+// The backward pass's view of one layer's saved buffers (all contiguous, float).
+struct StepBuffers {
+  const float* gates;        // [T, B, 4H]: the activations i, f, g, o
+  const float* c;            // [T, B, H]
+  const float* tanh_c;       // [T, B, H]
+  const float* grad_output;  // [T, B, H], or null when no gradient reached the outputs
+  float* grad_gates;         // [T, B, 4H]: written, the pre-activations' gradients
+  std::int64_t batch, hidden;
+};
+
+// Step t's gate gradients, from grad_h (what the step after sent back; the output's own
+// gradient is added here) and grad_c (likewise; left holding what goes to the step before,
+// dc * f). `previous` is the step read before t, or -1 for the first (its c is zero).
+void step_gate_gradients(const StepBuffers& s, std::int64_t t, std::int64_t previous, float* grad_h, float* grad_c) {
+  const std::int64_t hidden = s.hidden, cells = s.batch * hidden;
+  for (std::int64_t b = 0; b < s.batch; ++b) {
+    const float* gate = s.gates + (t * s.batch + b) * 4 * hidden;
+    const float *in = gate, *forget = gate + hidden, *cand = gate + 2 * hidden, *out = gate + 3 * hidden;
+    const float* tanh_c = s.tanh_c + t * cells + b * hidden;
+    const float* c_prev = previous >= 0 ? s.c + previous * cells + b * hidden : nullptr;
+    const float* from_output = s.grad_output != nullptr ? s.grad_output + t * cells + b * hidden : nullptr;
+    float* d = s.grad_gates + (t * s.batch + b) * 4 * hidden;
+    float *dh = grad_h + b * hidden, *dc = grad_c + b * hidden;
+    for (std::int64_t j = 0; j < hidden; ++j) {
+      const float h_grad = dh[j] + (from_output != nullptr ? from_output[j] : 0.0f);
+      const float i = in[j], f = forget[j], g = cand[j], o = out[j], tc = tanh_c[j];
+      const float c_grad = dc[j] + h_grad * o * (1 - tc * tc);
+      d[j] = c_grad * g * i * (1 - i);
+      d[hidden + j] = c_prev != nullptr ? c_grad * c_prev[j] * f * (1 - f) : 0.0f;
+      d[2 * hidden + j] = c_grad * i * (1 - g * g);
+      d[3 * hidden + j] = h_grad * tc * o * (1 - o);
+      dc[j] = c_grad * f;
+    }
+  }
+}
+
+// out[b, :] += a[b, :] W for a batch of a few rows: a [B, K], W [K, N] row-major, out
+// [B, N]; the LSTM's recurrent product per step (gates += h_prev W_hh^T forward, dh =
+// d(gates) W_hh backward). OpenBLAS packs both operands of every product: for the sequence
+// network's four chunks a step, packing the weight cost as much as the product itself (18%
+// and 25% of predict's time). Here 16 outputs of up to four rows stay in registers while
+// the loop walks down W (one cache line of it per k), so the weight is read once per four
+// rows and never copied. Built for AVX2 with FMA too, the CPU choosing at load time: the
+// baseline x86-64 build of it is slower than the BLAS.
+using Floats8 = float __attribute__((vector_size(32), aligned(4), may_alias));
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void add_product_small_batch(
+    float* out, const float* a, const float* w, std::int64_t batch, std::int64_t k_size, std::int64_t n_size) {
+  constexpr std::int64_t kRows = 4, kCols = 16;
+  std::int64_t b0 = 0;
+  for (; b0 + kRows <= batch && n_size % kCols == 0; b0 += kRows) {
+    for (std::int64_t j = 0; j < n_size; j += kCols) {
+      Floats8 acc[kRows][2];
+      for (std::int64_t r = 0; r < kRows; ++r) {
+        acc[r][0] = *reinterpret_cast<const Floats8*>(out + (b0 + r) * n_size + j);
+        acc[r][1] = *reinterpret_cast<const Floats8*>(out + (b0 + r) * n_size + j + 8);
+      }
+      for (std::int64_t k = 0; k < k_size; ++k) {
+        const Floats8 w0 = *reinterpret_cast<const Floats8*>(w + k * n_size + j);
+        const Floats8 w1 = *reinterpret_cast<const Floats8*>(w + k * n_size + j + 8);
+        for (std::int64_t r = 0; r < kRows; ++r) {
+          const float factor = a[(b0 + r) * k_size + k];
+          acc[r][0] += factor * w0;
+          acc[r][1] += factor * w1;
+        }
+      }
+      for (std::int64_t r = 0; r < kRows; ++r) {
+        *reinterpret_cast<Floats8*>(out + (b0 + r) * n_size + j) = acc[r][0];
+        *reinterpret_cast<Floats8*>(out + (b0 + r) * n_size + j + 8) = acc[r][1];
+      }
+    }
+  }
+  for (; b0 < batch; ++b0) {  // the rows left over, one at a time
+    float* row = out + b0 * n_size;
+    for (std::int64_t k = 0; k < k_size; ++k) {
+      const float factor = a[b0 * k_size + k];
+      const float* w_row = w + k * n_size;
+      for (std::int64_t j = 0; j < n_size; ++j) row[j] += factor * w_row[j];
+    }
+  }
+}
+
+// At most this many rows a step take add_product_small_batch; more take the BLAS, whose
+// packing pays off (the window networks' 64 windows a minibatch).
+constexpr std::int64_t kSmallBatch = 8;
+
 struct LstmLayerFunction : torch::autograd::Function<LstmLayerFunction> {
   // input [T, B, I]; returns h [T, B, H].
   static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& input, const torch::Tensor& w_ih,
@@ -31,11 +117,16 @@ struct LstmLayerFunction : torch::autograd::Function<LstmLayerFunction> {
     torch::Tensor h = torch::empty({steps, batch, hidden}, x.options());
     torch::Tensor c = torch::empty({steps, batch, hidden}, x.options());
     torch::Tensor tanh_c = torch::empty({steps, batch, hidden}, x.options());
-    const torch::Tensor w_hh_t = w_hh.t();
+    const bool small_batch = batch <= kSmallBatch && gates.scalar_type() == torch::kFloat;
+    const torch::Tensor w_hh_t = small_batch ? w_hh.t().contiguous() : w_hh.t();
     for (std::int64_t k = 0; k < steps; ++k) {
       const auto t = order[k];
       torch::Tensor g = gates[t];  // [B, 4H]
-      if (k > 0) g.addmm_(h[order[k - 1]], w_hh_t);
+      if (k > 0 && small_batch)
+        add_product_small_batch(g.data_ptr<float>(), h[order[k - 1]].data_ptr<float>(), w_hh_t.data_ptr<float>(),
+                                batch, hidden, 4 * hidden);
+      else if (k > 0)
+        g.addmm_(h[order[k - 1]], w_hh_t);
       auto chunks = g.chunk(4, 1);
       chunks[0].sigmoid_();
       chunks[1].sigmoid_();
@@ -61,39 +152,35 @@ struct LstmLayerFunction : torch::autograd::Function<LstmLayerFunction> {
     const StepOrder order{steps, reverse};
     const torch::Tensor& grad_h_out = grad_outputs[0];
 
-    // What the recursion multiplies by at each step depends on the forward pass only, so it
-    // is formed for all steps at once, in a few large operations, before the walk back.
-    // With dh and dc the gradients reaching step t's h and c (the carried ones included):
+    // Per step, with dh and dc the gradients reaching step t's h and c (the carried ones
+    // included):
     //   dc += dh * o (1 - tanh(c)^2);   d(o) = dh * tanh(c) o (1 - o)
     //   d(i) = dc * g i (1 - i);  d(f) = dc * c_prev f (1 - f);  d(g) = dc * i (1 - g^2)
     //   then dc * f and d(gates) W_hh go to the step before.
-    const auto a = gates.chunk(4, 2);  // i, f, g, o: [T, B, H] each
-    const torch::Tensor &i = a[0], &f = a[1], &g = a[2], &o = a[3];
-    const torch::Tensor to_c = o * (1 - tanh_c * tanh_c);
-    const torch::Tensor to_o = tanh_c * o * (1 - o);
-    torch::Tensor c_prev = torch::zeros_like(c);
-    if (steps > 1) {
-      if (reverse)
-        c_prev.narrow(0, 0, steps - 1).copy_(c.narrow(0, 1, steps - 1));
-      else
-        c_prev.narrow(0, 1, steps - 1).copy_(c.narrow(0, 0, steps - 1));
-    }
-    const torch::Tensor to_ifg = torch::stack({g * i * (1 - i), c_prev * f * (1 - f), i * (1 - g * g)}, 2);  // [T, B, 3, H]
-
-    // Gradients of the gates' pre-activations, per step: [T, B, 4H].
-    torch::Tensor grad_gates = torch::empty_like(gates);
+    // The elementwise part is one loop over the step's B x H cells (step_gate_gradients):
+    // as tensor operations it was a dozen passes over [T, B, H] buffers, a sixth of a
+    // CNN-LSTM 1040 training step.
+    if (gates.scalar_type() != torch::kFloat) throw std::logic_error("lstm_layer: only float32 is written out");
+    const torch::Tensor grad_from_outputs = grad_h_out.defined() ? grad_h_out.contiguous() : torch::Tensor();
+    torch::Tensor grad_gates = torch::empty_like(gates);  // of the pre-activations: [T, B, 4H]
     torch::Tensor grad_h = torch::zeros({batch, hidden}, x.options());  // from the step after
     torch::Tensor grad_c = torch::zeros({batch, hidden}, x.options());
+    const bool small_batch = batch <= kSmallBatch;
+    const torch::Tensor w_hh_contiguous = small_batch ? w_hh.contiguous() : w_hh;
+    const StepBuffers buffers{gates.data_ptr<float>(), c.data_ptr<float>(), tanh_c.data_ptr<float>(),
+                              grad_from_outputs.defined() ? grad_from_outputs.data_ptr<float>() : nullptr,
+                              grad_gates.data_ptr<float>(), batch, hidden};
     for (std::int64_t k = steps - 1; k >= 0; --k) {
       const auto t = order[k];
-      if (grad_h_out.defined()) grad_h += grad_h_out[t];
-      grad_c.addcmul_(grad_h, to_c[t]);
-      const torch::Tensor d = grad_gates[t];  // [B, 4H]
-      torch::Tensor d_ifg = d.view({batch, 4, hidden}).narrow(1, 0, 3), d_o = d.narrow(1, 3 * hidden, hidden);
-      torch::mul_out(d_ifg, grad_c.unsqueeze(1), to_ifg[t]);
-      torch::mul_out(d_o, grad_h, to_o[t]);
-      grad_c.mul_(f[t]);             // to the step before
-      torch::mm_out(grad_h, d, w_hh);  // to the step before
+      step_gate_gradients(buffers, t, k > 0 ? order[k - 1] : -1, grad_h.data_ptr<float>(), grad_c.data_ptr<float>());
+      if (k == 0) break;
+      if (small_batch) {  // to the step before
+        grad_h.zero_();
+        add_product_small_batch(grad_h.data_ptr<float>(), buffers.grad_gates + t * batch * 4 * hidden,
+                                w_hh_contiguous.data_ptr<float>(), batch, 4 * hidden, hidden);
+      } else {
+        torch::mm_out(grad_h, grad_gates[t], w_hh);
+      }
     }
 
     // The weights' gradients, each one product over every step. The recurrent weight sees
@@ -110,7 +197,8 @@ struct LstmLayerFunction : torch::autograd::Function<LstmLayerFunction> {
       grad_w_hh = torch::zeros_like(w_hh);
     }
     const torch::Tensor grad_bias = flat_grad.sum(0);
-    const torch::Tensor grad_input = flat_grad.mm(w_ih).view(x.sizes());
+    // The first layer's input (features) needs none.
+    const torch::Tensor grad_input = ctx->needs_input_grad(0) ? flat_grad.mm(w_ih).view(x.sizes()) : torch::Tensor();
     return {grad_input, grad_w_ih, grad_w_hh, grad_bias, grad_bias, torch::Tensor()};
   }
 };

@@ -68,7 +68,9 @@ TEST_P(AgainstTorch, SameOutputsAndGradients) {
 INSTANTIATE_TEST_SUITE_P(Shapes, AgainstTorch,
                          ::testing::Values(Shape{1, 32, 1, false, 6, 20}, Shape{32, 24, 1, false, 5, 13},
                                            Shape{8, 16, 1, true, 4, 11}, Shape{12, 16, 2, true, 3, 17},
-                                           Shape{3, 8, 1, false, 1, 1}, Shape{3, 8, 2, true, 2, 1}));
+                                           Shape{3, 8, 1, false, 1, 1}, Shape{3, 8, 2, true, 2, 1},
+                                           // Above lstm.cpp's small-batch path: the BLAS's product.
+                                           Shape{4, 16, 1, true, 40, 7}));
 
 TEST(LstmOutputs, DropoutBetweenLayersOnlyWhileTraining) {
   torch::manual_seed(3);
