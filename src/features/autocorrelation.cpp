@@ -151,10 +151,17 @@ public:
     mean /= length_;
     for (int n = 0; n < length_; ++n)
       y_[static_cast<std::size_t>(n)] = gain_ * (x[n] - mean) * window_[static_cast<std::size_t>(n)];
-    for (int k = 0; k < lags_; ++k) {
-      double acc = 0.0;
-      for (int n = 0; n + k < length_; ++n) acc += y_[static_cast<std::size_t>(n)] * y_[static_cast<std::size_t>(n + k)];
-      r_[static_cast<std::size_t>(k)] = acc;
+    // Every lag's sum at once, sample by sample: each r[k] adds the same products in the
+    // same order as a loop per lag would (so the same bits), but the lags' sums are
+    // independent, which the compiler vectorizes, where one running sum a lag waits on its
+    // own additions.
+    std::fill(r_.begin(), r_.end(), 0.0);
+    const double* y = y_.data();
+    double* r = r_.data();
+    for (int n = 0; n < length_; ++n) {
+      const double yn = y[n];
+      const int lags_here = std::min(lags_, length_ - n);
+      for (int k = 0; k < lags_here; ++k) r[k] += yn * y[n + k];
     }
     row[0] = static_cast<float>(std::max(0.0, 1.0 + std::log10(r_[0] / reference_energy_ + kEnergyFloor) / 5.0));
     for (int k = 1; k < lags_; ++k) row[k] = static_cast<float>(r_[static_cast<std::size_t>(k)] / (r_[0] + floor_));

@@ -1,5 +1,7 @@
 #include "model/lstm.h"
 
+#include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -98,6 +100,105 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void add_product_sma
   }
 }
 
+// ---- a step's activations, eight cells at a time ---------------------------------------
+// libtorch's sigmoid and tanh are fast on large tensors, but a step is 8 operators on a few
+// thousand values (for predict's four chunks, 512 a gate), where dispatching each cost more
+// than its arithmetic. One pass per step computes the gates' activations, c, tanh(c) and h.
+using Vec8 = float __attribute__((vector_size(32)));
+using Int8 = std::int32_t __attribute__((vector_size(32)));
+
+// The helpers work in place on references: a vector passed or returned by value would cross
+// the calling convention that differs between AVX and non-AVX code (GCC warns of it, clang
+// refuses it), and they are inlined into each of activate_step's clones anyway.
+#define VOICEFACE_VECTOR_INLINE inline __attribute__((always_inline))
+
+// x = e^x to about 2 ulp (Cephes's expf): 2^n by the exponent bits, n = round(x log2 e),
+// times a polynomial on the remainder. x is clamped to [-87, 88], where 2^n stays normal.
+VOICEFACE_VECTOR_INLINE void exp8(Vec8& x) {
+  x = x > 88.0f ? Vec8{} + 88.0f : x;
+  x = x < -87.0f ? Vec8{} - 87.0f : x;
+  const float round_magic = 12582912.0f;  // 1.5 * 2^23: adding and taking it away rounds
+  const Vec8 n = (x * 1.44269504088896341f + round_magic) - round_magic;
+  const Vec8 r = x - n * 0.693359375f - n * -2.12194440e-4f;  // ln 2 in two parts
+  Vec8 p = r * 1.9875691500e-4f + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  const Int8 bits = (__builtin_convertvector(n, Int8) + 127) << 23;
+  Vec8 scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  x = (p * r * r + r + 1.0f) * scale;
+}
+
+// x = 1 / (1 + e^-x)
+VOICEFACE_VECTOR_INLINE void sigmoid8(Vec8& x) {
+  x = -x;
+  exp8(x);
+  x = 1.0f / (1.0f + x);
+}
+
+// x = tanh x: Cephes's odd polynomial below |x| = 0.625 (where 1 - 2 / (e^2|x| + 1) would
+// cancel), that formula above.
+VOICEFACE_VECTOR_INLINE void tanh8(Vec8& x) {
+  const Vec8 ax = x < 0.0f ? -x : x;
+  Vec8 e = 2.0f * ax;
+  exp8(e);
+  Vec8 far = 1.0f - 2.0f / (e + 1.0f);
+  far = x < 0.0f ? -far : far;
+  const Vec8 z = x * x;
+  Vec8 p = z * -5.70498872745e-3f + 2.06390887954e-2f;
+  p = p * z - 5.37397155531e-2f;
+  p = p * z + 1.33314422036e-1f;
+  p = p * z - 3.33332819422e-1f;
+  const Vec8 near = p * z * x + x;
+  x = ax < 0.625f ? near : far;
+}
+
+float sigmoid1(float x) { return 1.0f / (1.0f + std::exp(-x)); }
+
+// One step of every row: `gates` [B, 4H] holds the pre-activations and is left holding the
+// activations i, f, g, o (what the backward pass reads); c_prev is null at the first step.
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void activate_step(
+    float* gates, const float* c_prev, float* c, float* tanh_c, float* h, std::int64_t batch, std::int64_t hidden) {
+  for (std::int64_t b = 0; b < batch; ++b) {
+    float *in = gates + b * 4 * hidden, *forget = in + hidden, *cand = in + 2 * hidden, *out = in + 3 * hidden;
+    const float* cp = c_prev != nullptr ? c_prev + b * hidden : nullptr;
+    float *cr = c + b * hidden, *tr = tanh_c + b * hidden, *hr = h + b * hidden;
+    std::int64_t j = 0;
+    for (; j + 8 <= hidden; j += 8) {
+      Vec8 i = *reinterpret_cast<const Floats8*>(in + j), f = *reinterpret_cast<const Floats8*>(forget + j),
+           g = *reinterpret_cast<const Floats8*>(cand + j), o = *reinterpret_cast<const Floats8*>(out + j);
+      sigmoid8(i);
+      sigmoid8(f);
+      tanh8(g);
+      sigmoid8(o);
+      Vec8 cell = i * g;
+      if (cp != nullptr) cell += f * *reinterpret_cast<const Floats8*>(cp + j);
+      Vec8 tc = cell;
+      tanh8(tc);
+      *reinterpret_cast<Floats8*>(in + j) = i;
+      *reinterpret_cast<Floats8*>(forget + j) = f;
+      *reinterpret_cast<Floats8*>(cand + j) = g;
+      *reinterpret_cast<Floats8*>(out + j) = o;
+      *reinterpret_cast<Floats8*>(cr + j) = cell;
+      *reinterpret_cast<Floats8*>(tr + j) = tc;
+      *reinterpret_cast<Floats8*>(hr + j) = o * tc;
+    }
+    for (; j < hidden; ++j) {  // a width that is not a multiple of 8
+      in[j] = sigmoid1(in[j]);
+      forget[j] = sigmoid1(forget[j]);
+      cand[j] = std::tanh(cand[j]);
+      out[j] = sigmoid1(out[j]);
+      cr[j] = cp != nullptr ? in[j] * cand[j] + forget[j] * cp[j] : in[j] * cand[j];
+      tr[j] = std::tanh(cr[j]);
+      hr[j] = out[j] * tr[j];
+    }
+  }
+}
+
+#undef VOICEFACE_VECTOR_INLINE
+
 // At most this many rows a step take add_product_small_batch; more take the BLAS, whose
 // packing pays off (the window networks' 64 windows a minibatch).
 constexpr std::int64_t kSmallBatch = 8;
@@ -113,30 +214,27 @@ struct LstmLayerFunction : torch::autograd::Function<LstmLayerFunction> {
     // Every step's input contribution in one product; the recurrent one is added per step.
     // After the step, `gates` holds the activations i, f, g, o themselves, and tanh(c) is
     // kept: the backward pass needs nothing else.
+    if (x.scalar_type() != torch::kFloat) throw std::logic_error("lstm_layer: only float32 is written out");
     torch::Tensor gates = torch::addmm(b_ih + b_hh, x.view({steps * batch, -1}), w_ih.t()).view({steps, batch, 4 * hidden});
     torch::Tensor h = torch::empty({steps, batch, hidden}, x.options());
     torch::Tensor c = torch::empty({steps, batch, hidden}, x.options());
     torch::Tensor tanh_c = torch::empty({steps, batch, hidden}, x.options());
-    const bool small_batch = batch <= kSmallBatch && gates.scalar_type() == torch::kFloat;
+    const bool small_batch = batch <= kSmallBatch;
     const torch::Tensor w_hh_t = small_batch ? w_hh.t().contiguous() : w_hh.t();
+    float *gates_p = gates.data_ptr<float>(), *h_p = h.data_ptr<float>(), *c_p = c.data_ptr<float>(),
+          *tanh_c_p = tanh_c.data_ptr<float>();
+    const std::int64_t cells = batch * hidden;  // a step's h or c; its gates are 4x that
     for (std::int64_t k = 0; k < steps; ++k) {
-      const auto t = order[k];
-      torch::Tensor g = gates[t];  // [B, 4H]
-      if (k > 0 && small_batch)
-        add_product_small_batch(g.data_ptr<float>(), h[order[k - 1]].data_ptr<float>(), w_hh_t.data_ptr<float>(),
-                                batch, hidden, 4 * hidden);
-      else if (k > 0)
-        g.addmm_(h[order[k - 1]], w_hh_t);
-      auto chunks = g.chunk(4, 1);
-      chunks[0].sigmoid_();
-      chunks[1].sigmoid_();
-      chunks[2].tanh_();
-      chunks[3].sigmoid_();
-      torch::Tensor c_t = c[t], tanh_c_t = tanh_c[t], h_t = h[t];
-      torch::mul_out(c_t, chunks[0], chunks[2]);             // i * g
-      if (k > 0) c_t.addcmul_(chunks[1], c[order[k - 1]]);  // + f * c_prev
-      torch::tanh_out(tanh_c_t, c_t);
-      torch::mul_out(h_t, chunks[3], tanh_c_t);              // o * tanh(c)
+      const auto t = order[k], before = k > 0 ? order[k - 1] : -1;
+      float* step_gates = gates_p + t * 4 * cells;
+      if (before >= 0 && small_batch) {
+        add_product_small_batch(step_gates, h_p + before * cells, w_hh_t.data_ptr<float>(), batch, hidden, 4 * hidden);
+      } else if (before >= 0) {
+        torch::Tensor view = gates[t];
+        view.addmm_(h[before], w_hh_t);
+      }
+      activate_step(step_gates, before >= 0 ? c_p + before * cells : nullptr, c_p + t * cells, tanh_c_p + t * cells,
+                    h_p + t * cells, batch, hidden);
     }
     ctx->save_for_backward({x, w_ih, w_hh, gates, h, c, tanh_c});
     ctx->saved_data["reverse"] = reverse;
