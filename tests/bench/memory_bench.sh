@@ -6,7 +6,8 @@
 # ("Maximum resident set size"), the wall time and the CPU time (user + system: on a
 # shared machine the steadier of the two) of each run, then the 60/10 minute ratio of the
 # peaks. A benchmark for people, not a test: nothing here passes or fails on a
-# number (docs/performance-memory.md has the figures and what they are made of).
+# number (docs/performance.md, "Memory on long inputs", has the figures and what they are
+# made of).
 #
 #   bash tests/bench/memory_bench.sh [BUILD_DIR] [MINUTES...]   # defaults: build 1 10 60
 #
