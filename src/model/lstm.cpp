@@ -60,8 +60,8 @@ void step_gate_gradients(const StepBuffers& s, std::int64_t t, std::int64_t prev
 // network's four chunks a step, packing the weight cost as much as the product itself (18%
 // and 25% of predict's time). Here 16 outputs of up to four rows stay in registers while
 // the loop walks down W (one cache line of it per k), so the weight is read once per four
-// rows and never copied. Built for AVX2 with FMA too, the CPU choosing at load time: the
-// baseline x86-64 build of it is slower than the BLAS.
+// rows and never copied. Built for AVX2 with FMA as well as the baseline x86-64, the CPU
+// choosing at load time (only the AVX2 build has been measured: docs/performance.md).
 using Floats8 = float __attribute__((vector_size(32), aligned(4), may_alias));
 
 __attribute__((target_clones("arch=x86-64-v3", "default"))) void add_product_small_batch(
@@ -211,10 +211,10 @@ struct LstmLayerFunction : torch::autograd::Function<LstmLayerFunction> {
     const auto steps = input.size(0), batch = input.size(1), hidden = w_hh.size(1);
     const StepOrder order{steps, reverse};
     const torch::Tensor x = input.contiguous();
+    if (x.scalar_type() != torch::kFloat) throw std::logic_error("lstm_layer: only float32 is written out");
     // Every step's input contribution in one product; the recurrent one is added per step.
     // After the step, `gates` holds the activations i, f, g, o themselves, and tanh(c) is
     // kept: the backward pass needs nothing else.
-    if (x.scalar_type() != torch::kFloat) throw std::logic_error("lstm_layer: only float32 is written out");
     torch::Tensor gates = torch::addmm(b_ih + b_hh, x.view({steps * batch, -1}), w_ih.t()).view({steps, batch, 4 * hidden});
     torch::Tensor h = torch::empty({steps, batch, hidden}, x.options());
     torch::Tensor c = torch::empty({steps, batch, hidden}, x.options());
@@ -255,10 +255,9 @@ struct LstmLayerFunction : torch::autograd::Function<LstmLayerFunction> {
     //   dc += dh * o (1 - tanh(c)^2);   d(o) = dh * tanh(c) o (1 - o)
     //   d(i) = dc * g i (1 - i);  d(f) = dc * c_prev f (1 - f);  d(g) = dc * i (1 - g^2)
     //   then dc * f and d(gates) W_hh go to the step before.
-    // The elementwise part is one loop over the step's B x H cells (step_gate_gradients):
-    // as tensor operations it was a dozen passes over [T, B, H] buffers, a sixth of a
-    // CNN-LSTM 1040 training step.
-    if (gates.scalar_type() != torch::kFloat) throw std::logic_error("lstm_layer: only float32 is written out");
+    // The elementwise part is one loop over the step's B x H cells (step_gate_gradients),
+    // where tensor operations made a dozen passes over [T, B, H] buffers. (The forward pass
+    // took only float32, so the saved buffers are float.)
     const torch::Tensor grad_from_outputs = grad_h_out.defined() ? grad_h_out.contiguous() : torch::Tensor();
     torch::Tensor grad_gates = torch::empty_like(gates);  // of the pre-activations: [T, B, 4H]
     torch::Tensor grad_h = torch::zeros({batch, hidden}, x.options());  // from the step after

@@ -165,9 +165,9 @@ Row bench_network(const Network& net, const train::Dataset& data, const std::vec
   std::unique_ptr<torch::autograd::profiler::RecordProfile> trace;
   for (int s = 0; s < warmup + timed_steps; ++s) {
     if (s == warmup && trace_dir != nullptr) {
-      std::string file = std::string(trace_dir) + "/" + net.name + ".trace.json";
-      std::replace(file.begin() + static_cast<std::ptrdiff_t>(std::string(trace_dir).size()), file.end(), ' ', '-');
-      trace = std::make_unique<torch::autograd::profiler::RecordProfile>(file);
+      std::string file_name = net.name + ".trace.json";
+      std::replace(file_name.begin(), file_name.end(), ' ', '-');
+      trace = std::make_unique<torch::autograd::profiler::RecordProfile>(std::string(trace_dir) + "/" + file_name);
     }
     const auto b = static_cast<std::size_t>(s) % row.steps_per_epoch;
     const auto start = Clock::now();
