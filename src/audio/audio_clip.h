@@ -1,6 +1,8 @@
 #pragma once
 // AudioClip: a whole decoded audio file, kept at its own sample rate and channel count so
 // that the muxer can encode the original sound, untouched but for the float conversion.
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,6 +26,23 @@ struct AudioClip : AudioFormat {
   std::int64_t frames() const { return channels > 0 ? static_cast<std::int64_t>(samples.size()) / channels : 0; }
   double duration_seconds() const { return seconds(frames()); }
 };
+
+// The mean of the channels of `count` interleaved frames, into `mono` (count values): the
+// mono signal the analysis hears, and what the muxer encodes when a codec cannot carry
+// the channels.
+inline void downmix(const float* frames, std::size_t count, std::size_t channels, float* mono) {
+  if (channels == 1) {
+    std::copy(frames, frames + count, mono);
+    return;
+  }
+  const float scale = 1.0f / static_cast<float>(channels);
+  for (std::size_t f = 0; f < count; ++f) {
+    const float* frame = frames + f * channels;
+    float sum = 0.0f;
+    for (std::size_t c = 0; c < channels; ++c) sum += frame[c];
+    mono[f] = sum * scale;
+  }
+}
 
 // The signal the model listens to: mono, 16 kHz, float.
 struct AnalysisSignal {

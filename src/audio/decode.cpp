@@ -83,9 +83,9 @@ void check_length(const fs::path& path, std::int64_t samples, int sample_rate, i
   if (samples <= kMaxSamples) return;
   char hours[32];
   std::snprintf(hours, sizeof hours, "%.1f", static_cast<double>(kMaxSamples) / channels / sample_rate / 3600);
-  fail(path, "too long: voiceface holds a clip in memory and reads at most " + std::to_string(kMaxSamples) +
-                 " samples, " + hours + " hours at " + std::to_string(sample_rate) + " Hz with " +
-                 std::to_string(channels) + (channels == 1 ? " channel" : " channels") + "; cut it into parts");
+  fail(path, "too long: voiceface reads at most " + std::to_string(kMaxSamples) + " samples from a file, " + hours +
+                 " hours at " + std::to_string(sample_rate) + " Hz with " + std::to_string(channels) +
+                 (channels == 1 ? " channel" : " channels") + "; cut it into parts");
 }
 
 // A NaN, an infinity or an absurd value is damage, not sound (decode.h says why it is

@@ -135,21 +135,6 @@ private:
   std::vector<float> pending_, converted_;
 };
 
-// The mean of the channels of `count` interleaved frames, into `mono`.
-void downmix(const float* frames, std::size_t count, std::size_t channels, float* mono) {
-  if (channels == 1) {
-    std::copy(frames, frames + count, mono);
-    return;
-  }
-  const float scale = 1.0f / static_cast<float>(channels);
-  for (std::size_t f = 0; f < count; ++f) {
-    const float* frame = frames + f * channels;
-    float sum = 0.0f;
-    for (std::size_t c = 0; c < channels; ++c) sum += frame[c];
-    mono[f] = sum * scale;
-  }
-}
-
 }  // namespace
 
 std::vector<float> resample_mono(const std::vector<float>& mono, int from_rate, int to_rate) {

@@ -217,10 +217,6 @@ AuTrack predict_track(const Model& model, const features::AutocorrelationFrames&
   return predict_from_rows(model, rows, features.active, frames, options, progress);
 }
 
-void rest_mouth_in_pauses(AuTrack& track, const features::AutocorrelationFrames& features) {
-  rest_mouth_in_pauses(track, features.active, features.config, features.count);
-}
-
 void rest_mouth_in_pauses(AuTrack& track, const std::vector<std::uint8_t>& active, const features::FeatureConfig& config,
                           std::int64_t count) {
   if (active.empty() || static_cast<std::int64_t>(active.size()) != count) return;

@@ -48,14 +48,14 @@ struct PredictOptions {
 // voice's phrases, so without this a cartoon keeps its mouth ajar in silence. An output
 // frame is a pause when every audio frame wholly within its own frame period (half a
 // period either side of its time, the span `voiceface check` measures a frame's loudness
-// over) is inactive (features.active: 40 dB below the 95th-percentile frame, the rule
-// that leaves pauses out of the volume measurement); there the mouth-opening AUs (AU25,
-// AU26, AU27) are scaled down together so that their sum is at most kRestMouthOpening
-// (closed by check's measure, which calls a mouth open from 1.0). A frame that hears any
-// speech keeps the network's values. Nothing happens where features.active is empty.
+// over) is inactive (`active`, one flag per audio frame of `config`, as
+// features::ActiveSpeech::active: 40 dB below the 95th-percentile frame, the rule that
+// leaves pauses out of the volume measurement); there the mouth-opening AUs (AU25, AU26,
+// AU27) are scaled down together so that their sum is at most kRestMouthOpening (closed by
+// check's measure, which calls a mouth open from 1.0). A frame that hears any speech keeps
+// the network's values. Nothing happens where `active` is empty or does not hold `count`
+// flags.
 inline constexpr float kRestMouthOpening = 0.5f;
-void rest_mouth_in_pauses(AuTrack& track, const features::AutocorrelationFrames& features);
-// The same from the flags alone (features::ActiveSpeech::active), for `count` audio frames.
 void rest_mouth_in_pauses(AuTrack& track, const std::vector<std::uint8_t>& active, const features::FeatureConfig& config,
                           std::int64_t count);
 

@@ -275,12 +275,7 @@ struct VideoWriter::State {
       const float* source = block.data();
       if (channels != audio.channels) {  // mixed down: the mean of the channels, as the analysis hears it
         mono.resize(static_cast<std::size_t>(std::max(in_count, 1)));
-        const float scale = 1.0f / static_cast<float>(audio.channels);
-        for (int i = 0; i < in_count; ++i) {
-          float sum = 0.0f;
-          for (int ch = 0; ch < audio.channels; ++ch) sum += source[static_cast<std::ptrdiff_t>(i) * audio.channels + ch];
-          mono[static_cast<std::size_t>(i)] = sum * scale;
-        }
+        downmix(source, static_cast<std::size_t>(in_count), static_cast<std::size_t>(audio.channels), mono.data());
         source = mono.data();
       }
       const auto* in = reinterpret_cast<const std::uint8_t*>(source);

@@ -74,9 +74,10 @@ void check_inputs(const PlanOptions& plan, const fs::path& list) {
 // The tracks of one clip, each made once however many stimuli show it.
 class ClipFaces {
 public:
-  ClipFaces(const Clip& clip, const AudioClip& audio, FrameRate rate, std::int64_t frames,
+  // `sound` is `audio` as a source; both must outlive this.
+  ClipFaces(const Clip& clip, const AudioClip& audio, const ClipSource& sound, FrameRate rate, std::int64_t frames,
             std::map<fs::path, std::shared_ptr<const model::Model>>& models, int threads)
-      : clip_(clip), audio_(audio), sound_(audio), rate_(rate), frames_(frames), models_(models), threads_(threads) {}
+      : clip_(clip), audio_(audio), sound_(sound), rate_(rate), frames_(frames), models_(models), threads_(threads) {}
 
   const AuTrack& track(const SourceSpec& source, ProgressSink& progress) {
     const std::string key = source.key();
@@ -108,7 +109,7 @@ public:
 private:
   const Clip& clip_;
   const AudioClip& audio_;
-  const ClipSource sound_;
+  const ClipSource& sound_;
   FrameRate rate_;
   std::int64_t frames_;
   std::map<fs::path, std::shared_ptr<const model::Model>>& models_;
@@ -211,7 +212,7 @@ BuildSummary run_review_build(const BuildOptions& options, ProgressSink& progres
     const ClipSource sound(audio);
     clip_seconds[c] = audio.duration_seconds();
     const std::int64_t frames = rate.frames_covering(audio.duration_seconds());
-    ClipFaces faces(clip, audio, rate, frames, models, options.threads);
+    ClipFaces faces(clip, audio, sound, rate, frames, models, options.threads);
     for (const Stimulus& s : plan.stimuli) {
       if (s.clip != c) continue;
       throw_if_interrupted();
