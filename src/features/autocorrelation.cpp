@@ -232,9 +232,26 @@ void FeatureStream::copy_rows(std::int64_t first, std::int64_t n, float* dst) {
   const std::int64_t to = std::clamp<std::int64_t>(first + n, 0, count_);
   forget_before(from * config_.hop_samples);
   if (to <= from) return;
-  load_until((to - 1) * config_.hop_samples + config_.frame_samples);
-  for (std::int64_t i = from; i < to; ++i)
-    rows_->make(samples_.data() + (i * config_.hop_samples - base_), dst + (i - first) * lags);
+  // Requests overlap (a sequence chunk's context is the last one's core, a window batch
+  // starts inside the last), so the rows made for the last request are kept from `from`
+  // on and only the ones past them are made.
+  const auto row_values = static_cast<std::int64_t>(lags);
+  std::int64_t made_end = made_first_ + static_cast<std::int64_t>(made_.size()) / row_values;
+  if (from >= made_end) {
+    made_.clear();
+    made_first_ = made_end = from;
+  } else {
+    made_.erase(made_.begin(), made_.begin() + static_cast<std::ptrdiff_t>((from - made_first_) * row_values));
+    made_first_ = from;
+  }
+  if (to > made_end) {
+    load_until((to - 1) * config_.hop_samples + config_.frame_samples);
+    made_.resize(static_cast<std::size_t>((to - made_first_) * row_values));
+    for (std::int64_t i = made_end; i < to; ++i)
+      rows_->make(samples_.data() + (i * config_.hop_samples - base_), made_.data() + (i - made_first_) * row_values);
+  }
+  std::copy(made_.begin(), made_.begin() + static_cast<std::ptrdiff_t>((to - from) * row_values),
+            dst + (from - first) * row_values);
 }
 
 void StoredRows::copy_rows(std::int64_t first, std::int64_t n, float* dst) {

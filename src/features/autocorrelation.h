@@ -151,7 +151,7 @@ private:
 // `more` appends the signal's next samples (any number, possibly none) to its argument
 // and returns false once it has given them all; `active_speech_power` is the signal's
 // (ActiveSpeechMeter over a first pass), which sets the volume gain. It keeps only the
-// samples from the last request's first row on.
+// samples and the rows made from the last request's first row on.
 class FeatureStream final : public FeatureRows {
 public:
   using MoreSamples = std::function<bool(std::vector<float>&)>;
@@ -180,6 +180,8 @@ private:
   std::vector<float> samples_;  // the signal from sample base_ on
   std::int64_t base_ = 0;
   std::int64_t keep_from_ = 0;  // samples before this are not needed again
+  std::vector<float> made_;      // rows made_first_ on, as made for the last request
+  std::int64_t made_first_ = 0;
   std::int64_t last_first_ = 0;
   bool asked_ = false;
 };
